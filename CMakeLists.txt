@@ -1,0 +1,114 @@
+# SPDX-License-Identifier: Apache-2.0
+cmake_minimum_required(VERSION 3.16)
+project(mobidock VERSION 0.1.0 LANGUAGES CXX)
+
+# ROS is optional: the core and the simulator build with plain CMake.
+option(MOBIDOCK_WITH_ROS "Build the roscpp nodes in ros/ (needs catkin)" ON)
+option(MOBIDOCK_BUILD_TESTS "Build the gtest suites" ON)
+option(MOBIDOCK_BUILD_SIM "Build the Bullet simulator and the trial" ON)
+option(MOBIDOCK_BUILD_BENCH "Build mobidock_bench (Google Benchmark)" ON)
+option(MOBIDOCK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Warnings as errors for our own code only (applied per target, never to dependencies).
+set(MOBIDOCK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+if(MOBIDOCK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies -----------------------------------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt)
+find_path(GeographicLib_INCLUDE_DIR GeographicLib/LocalCartesian.hpp REQUIRED)
+find_library(GeographicLib_LIBRARY GeographicLib REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# ---- mobidock::core (Eigen, NLopt, GeographicLib; no ROS, no Bullet) ---------
+add_library(mobidock_core STATIC
+  src/geo/geodetic.cpp
+  src/guidance/mpc.cpp
+  src/guidance/wayline_guidance.cpp
+)
+add_library(mobidock::core ALIAS mobidock_core)
+set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)
+target_include_directories(mobidock_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(mobidock_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIR})
+target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE ${GeographicLib_LIBRARY})
+target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS})
+
+# ---- mobidock::io (the edge: YAML parameters in, trial results out) ----------
+add_library(mobidock_io STATIC
+  src/config/yaml_reader.cpp
+  src/config/params_yaml.cpp
+  src/io/result_writer.cpp
+)
+add_library(mobidock::io ALIAS mobidock_io)
+set_target_properties(mobidock_io PROPERTIES EXPORT_NAME io)
+target_link_libraries(mobidock_io PUBLIC mobidock_core yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(mobidock_io PRIVATE ${MOBIDOCK_WARNINGS})
+
+set(MOBIDOCK_EXPORT_TARGETS mobidock_core mobidock_io)
+
+# ---- mobidock::sim (core + Bullet + urdfdom) ---------------------------------
+if(MOBIDOCK_BUILD_SIM)
+  add_subdirectory(sim)
+  list(APPEND MOBIDOCK_EXPORT_TARGETS mobidock_sim)
+endif()
+
+# ---- ROS nodes, only when catkin is found -------------------------------------
+if(MOBIDOCK_WITH_ROS)
+  find_package(catkin QUIET COMPONENTS roscpp)
+  if(catkin_FOUND)
+    add_subdirectory(ros)
+  else()
+    message(STATUS "mobidock: catkin not found, ROS nodes are not built")
+  endif()
+endif()
+
+# ---- benchmarks ---------------------------------------------------------------
+if(MOBIDOCK_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "mobidock: Google Benchmark not found, mobidock_bench is not built")
+  endif()
+endif()
+
+# ---- tests --------------------------------------------------------------------
+if(MOBIDOCK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+# ---- install and exported CMake config ----------------------------------------
+install(TARGETS ${MOBIDOCK_EXPORT_TARGETS} EXPORT mobidockTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT mobidockTargets NAMESPACE mobidock::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
+configure_package_config_file(cmake/mobidockConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mobidockConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
+install(DIRECTORY urdf config DESTINATION ${CMAKE_INSTALL_DATADIR}/mobidock)

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file Escort PID, the close-range reactive law (paper Sec. IV-D2, Eq. (2)).
+///
+/// Eq. (2): gamma = dv_rel/dt * N_nav + d_f * L_R, with d_f a PID on the distance to the
+/// reference point and L_R the unit vector towards it. We implement it in vector form:
+///
+///   e      = p_ref - p_ds                    (so |e| L_R = e: the P term is identical)
+///   gamma  = N_nav * a_ref + Kp e + Ki integral(e) + Kd (v_ref - v_ds)
+///
+/// - dv_rel/dt is the part of the relative acceleration the DS can know ahead of its own
+///   command: the acceleration of the moving reference point (TAUV acceleration plus the
+///   rotational terms at the waypoint's lever arm). With N_nav = 1 it is exact feed-forward;
+///   the paper's N_nav > 1 over-compensates, as in ProNav.
+/// - A scalar PID on |e| along L_R cannot damp relative velocity perpendicular to the line
+///   of sight (the DS would orbit); applying the same gains per axis to the vector error
+///   keeps Eq. (2) on the LOS and adds that damping.
+/// - Derivative on measurement: the D term uses the measured relative velocity, never a
+///   difference of errors, so a jump of the reference (waypoint switch) causes no kick.
+/// - Anti-windup: the integral is clamped to |integral| <= integral_limit, and it is not
+///   advanced while the command saturates in the direction the error would push it further.
+
+#include "mobidock/guidance/attitude.hpp"
+#include "mobidock/guidance/types.hpp"
+#include "mobidock/status.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace mobidock::guidance {
+
+struct EscortPidParams {
+  double navigation_constant = 1.0;  ///< N_nav [-] on the reference acceleration
+  double kp = 0.16;                  ///< [1/s^2]
+  double ki = 0.008;                 ///< [1/s^3]
+  double kd = 0.8;                   ///< [1/s]
+  double integral_limit = 2.0;       ///< [m*s] per-axis clamp of the integral of e
+  double max_acc = 0.3;              ///< [m/s^2] norm limit of the linear command
+
+  Status validate() const {
+    auto bad = [](const char* name, double v, const char* rule) {
+      return Status::invalid(std::string("pid.") + name + " must be " + rule + ", got " + std::to_string(v));
+    };
+    if (!(navigation_constant >= 0.0 && navigation_constant <= 5.0)) return bad("navigation_constant", navigation_constant, "in [0, 5]");
+    if (!(kp > 0.0 && kp <= 100.0)) return bad("kp", kp, "in (0, 100]");
+    if (!(ki >= 0.0 && ki <= 100.0)) return bad("ki", ki, "in [0, 100]");
+    if (!(kd >= 0.0 && kd <= 100.0)) return bad("kd", kd, "in [0, 100]");
+    if (!(integral_limit >= 0.0 && std::isfinite(integral_limit))) return bad("integral_limit", integral_limit, ">= 0");
+    if (!(max_acc > 0.0 && max_acc <= 20.0)) return bad("max_acc", max_acc, "in (0, 20] m/s^2");
+    return Status::ok();
+  }
+};
+
+/// Escort PID law. Keeps its integral; real-time safe.
+class EscortPidLaw {
+ public:
+  Status configure(const EscortPidParams& p, const AttitudeParams& a) {
+    if (Status s = p.validate(); !s) return s;
+    if (Status s = a.validate(); !s) return s;
+    p_ = p;
+    att_ = a;
+    reset();
+    return Status::ok();
+  }
+
+  void reset() noexcept { integral_.setZero(); }
+
+  /// @note Eq. (2) of the docking paper, in the vector form described in the file comment.
+  /// @param dt_s control period [s]; the integral is advanced only for dt_s > 0.
+  Command6 compute(const KinematicState& ds, const Reference& ref, double dt_s) noexcept {
+    Command6 out;
+    out.angular_acc = attitudeCommand(att_, ds, ref);
+    const Vec3 e = ref.position - ds.pose.position;
+    const Vec3 e_dot = ref.velocity - ds.twist.linear;
+    const Vec3 base = p_.navigation_constant * ref.acceleration + p_.kp * e + p_.kd * e_dot;
+    const Vec3 unsat = base + p_.ki * integral_;
+    const bool saturated = unsat.norm() > p_.max_acc;
+    if (dt_s > 0.0 && p_.ki > 0.0) {
+      // Conditional integration: skip when saturated and e pushes further into saturation.
+      if (!saturated || e.dot(unsat) < 0.0) {
+        integral_ = (integral_ + e * dt_s).cwiseMax(-p_.integral_limit).cwiseMin(p_.integral_limit);
+      }
+    }
+    out.linear_acc = clampNorm(base + p_.ki * integral_, p_.max_acc);
+    return out;
+  }
+
+  const Vec3& integral() const { return integral_; }
+  const EscortPidParams& params() const { return p_; }
+
+ private:
+  EscortPidParams p_;
+  AttitudeParams att_;
+  Vec3 integral_ = Vec3::Zero();
+};
+
+}  // namespace mobidock::guidance

@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/guidance/mpc.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace mobidock::guidance {
+
+const char* toString(MpcAlgorithm a) {
+  switch (a) {
+    case MpcAlgorithm::kSlsqp: return "slsqp";
+    case MpcAlgorithm::kLbfgs: return "lbfgs";
+    case MpcAlgorithm::kCcsaq: return "ccsaq";
+    case MpcAlgorithm::kMma: return "mma";
+  }
+  return "unknown";
+}
+
+Status MpcParams::validate() const {
+  auto bad = [](const char* name, double v, const char* rule) {
+    return Status::invalid(std::string("mpc.") + name + " must be " + rule + ", got " + std::to_string(v));
+  };
+  if (!(horizon >= 2 && horizon <= kMaxHorizon)) return bad("horizon", horizon, "in [2, 50]");
+  if (!(dt > 0.0 && dt <= 2.0)) return bad("dt", dt, "in (0, 2] s");
+  if (!(w_dist >= 0.0 && std::isfinite(w_dist))) return bad("w_dist", w_dist, ">= 0");
+  if (!(w_vrel >= 0.0 && std::isfinite(w_vrel))) return bad("w_vrel", w_vrel, ">= 0");
+  if (!(w_dist + w_vrel > 0.0)) return bad("w_dist + w_vrel", w_dist + w_vrel, "> 0");
+  if (!(w_input > 0.0 && std::isfinite(w_input))) return bad("w_input", w_input, "> 0 (keeps the problem strictly convex)");
+  if (!(max_acc > 0.0 && max_acc <= 20.0)) return bad("max_acc", max_acc, "in (0, 20] m/s^2");
+  if (!(max_evaluations >= 1 && max_evaluations <= 100000)) return bad("max_evaluations", max_evaluations, "in [1, 100000]");
+  if (!(ftol_rel > 0.0 && ftol_rel < 1.0)) return bad("ftol_rel", ftol_rel, "in (0, 1)");
+  return Status::ok();
+}
+
+double mpcCost(const MpcParams& prm, const MpcProblem& pb, const double* u, double* grad) noexcept {
+  const int H = prm.horizon;
+  const double dt = prm.dt;
+  // Forward pass: errors e_k (position) and ev_k (velocity), k = 1..H, kept for the gradient.
+  std::array<Vec3, MpcParams::kMaxHorizon + 1> e, ev;
+  Vec3 p = pb.p0, v = pb.v0;
+  double J = 0.0;
+  for (int k = 0; k < H; ++k) {
+    const Vec3 uk(u[3 * k], u[3 * k + 1], u[3 * k + 2]);
+    p += v * dt + 0.5 * uk * dt * dt;
+    v += uk * dt;
+    const double t = (k + 1) * dt;
+    const Vec3 r = pb.r0 + pb.rv0 * t + 0.5 * pb.ra0 * t * t;
+    const Vec3 rv = pb.rv0 + pb.ra0 * t;
+    e[k + 1] = p - r;
+    ev[k + 1] = v - rv;
+    J += prm.w_dist * e[k + 1].squaredNorm() + prm.w_vrel * ev[k + 1].squaredNorm() + prm.w_input * uk.squaredNorm();
+  }
+  if (grad != nullptr) {
+    // dp_k/du_j = ((k-j-1) + 1/2) dt^2, dv_k/du_j = dt for k > j. With S1_j = sum_{k>j} e_k,
+    // S2_j = sum_{k>j} (k-j-1) e_k and SV_j = sum_{k>j} ev_k, going backwards:
+    // S2_{j-1} = S2_j + S1_j, S1_{j-1} = S1_j + e_j, SV_{j-1} = SV_j + ev_j.
+    Vec3 S1 = Vec3::Zero(), S2 = Vec3::Zero(), SV = Vec3::Zero();
+    for (int j = H - 1; j >= 0; --j) {
+      S2 += S1;
+      S1 += e[j + 1];
+      SV += ev[j + 1];
+      // After the updates S1 = sum_{k>j} e_k, S2 = sum_{k>j} (k-j-1) e_k.
+      const Vec3 uj(u[3 * j], u[3 * j + 1], u[3 * j + 2]);
+      const Vec3 g = 2.0 * prm.w_dist * dt * dt * (S2 + 0.5 * S1) + 2.0 * prm.w_vrel * dt * SV + 2.0 * prm.w_input * uj;
+      grad[3 * j] = g.x();
+      grad[3 * j + 1] = g.y();
+      grad[3 * j + 2] = g.z();
+    }
+  }
+  return J;
+}
+
+struct MpcLaw::Callback {
+  const MpcParams* params = nullptr;
+  MpcProblem problem;
+  int evaluations = 0;
+  static double eval(unsigned /*n*/, const double* x, double* grad, void* data) {
+    auto* self = static_cast<Callback*>(data);
+    ++self->evaluations;
+    return mpcCost(*self->params, self->problem, x, grad);
+  }
+};
+
+MpcLaw::MpcLaw() : cb_(std::make_unique<Callback>()) {}
+
+MpcLaw::~MpcLaw() {
+  if (opt_ != nullptr) nlopt_destroy(static_cast<nlopt_opt>(opt_));
+}
+
+Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
+  if (Status s = p.validate(); !s) return s;
+  if (Status s = a.validate(); !s) return s;
+  nlopt_algorithm alg = NLOPT_LD_SLSQP;
+  switch (p.algorithm) {
+    case MpcAlgorithm::kSlsqp: alg = NLOPT_LD_SLSQP; break;
+    case MpcAlgorithm::kLbfgs: alg = NLOPT_LD_LBFGS; break;
+    case MpcAlgorithm::kCcsaq: alg = NLOPT_LD_CCSAQ; break;
+    case MpcAlgorithm::kMma: alg = NLOPT_LD_MMA; break;
+  }
+  const unsigned n = static_cast<unsigned>(3 * p.horizon);
+  nlopt_opt opt = nlopt_create(alg, n);
+  if (opt == nullptr) return Status::invalid("mpc: nlopt_create failed for " + std::string(toString(p.algorithm)));
+  cb_->params = &p_;
+  bool ok = nlopt_set_min_objective(opt, &Callback::eval, cb_.get()) == NLOPT_SUCCESS &&
+            nlopt_set_lower_bounds1(opt, -p.max_acc) == NLOPT_SUCCESS &&
+            nlopt_set_upper_bounds1(opt, p.max_acc) == NLOPT_SUCCESS &&
+            nlopt_set_maxeval(opt, p.max_evaluations) == NLOPT_SUCCESS &&
+            nlopt_set_ftol_rel(opt, p.ftol_rel) == NLOPT_SUCCESS;
+  if (!ok) {
+    nlopt_destroy(opt);
+    return Status::invalid("mpc: NLopt rejected the solver settings");
+  }
+  if (opt_ != nullptr) nlopt_destroy(static_cast<nlopt_opt>(opt_));
+  opt_ = opt;
+  p_ = p;
+  att_ = a;
+  reset();
+  last_status_ = StepStatus::kOk;
+  return Status::ok();
+}
+
+void MpcLaw::reset() noexcept {
+  plan_.fill(0.0);
+  have_plan_ = false;
+}
+
+Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
+  if (opt_ == nullptr) {
+    last_status_ = StepStatus::kNotConfigured;
+    return Vec3::Zero();
+  }
+  const int n = 3 * p_.horizon;
+  // Warm start: shift the last plan by one step, repeat its last command.
+  if (have_plan_) {
+    std::copy(plan_.begin() + 3, plan_.begin() + n, x_.begin());
+    std::copy(plan_.begin() + n - 3, plan_.begin() + n, x_.begin() + n - 3);
+  } else {
+    std::fill(x_.begin(), x_.begin() + n, 0.0);
+  }
+  for (int i = 0; i < n; ++i) x_[i] = std::clamp(x_[i], -p_.max_acc, p_.max_acc);
+  const std::array<double, 3 * MpcParams::kMaxHorizon> warm = x_;
+
+  cb_->problem = problem;
+  cb_->evaluations = 0;
+  double cost = 0.0;
+  const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_), x_.data(), &cost);
+  last_evaluations_ = cb_->evaluations;
+
+  bool finite = std::isfinite(cost);
+  for (int i = 0; i < n && finite; ++i) finite = std::isfinite(x_[i]);
+  if (res < 0 || !finite) {
+    x_ = warm;  // last good plan, already within bounds
+    last_cost_ = mpcCost(p_, problem, x_.data(), nullptr);
+    last_status_ = StepStatus::kSolverFailed;
+  } else {
+    last_cost_ = cost;
+    last_status_ = res == NLOPT_MAXEVAL_REACHED ? StepStatus::kSolverBudgetExhausted : StepStatus::kOk;
+  }
+  for (int i = 0; i < n; ++i) x_[i] = std::clamp(x_[i], -p_.max_acc, p_.max_acc);
+  std::copy(x_.begin(), x_.begin() + n, plan_.begin());
+  have_plan_ = true;
+  return Vec3(plan_[0], plan_[1], plan_[2]);
+}
+
+Command6 MpcLaw::compute(const KinematicState& ds, const Reference& ref, double /*dt_s*/) noexcept {
+  MpcProblem pb;
+  pb.p0 = ds.pose.position;
+  pb.v0 = ds.twist.linear;
+  pb.r0 = ref.position;
+  pb.rv0 = ref.velocity;
+  pb.ra0 = ref.acceleration;
+  Command6 out;
+  out.linear_acc = solve(pb);
+  out.angular_acc = attitudeCommand(att_, ds, ref);
+  return out;
+}
+
+}  // namespace mobidock::guidance

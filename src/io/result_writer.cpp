@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/io/result_writer.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+namespace mobidock::io {
+
+struct JsonSummary::Impl {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+};
+
+JsonSummary::JsonSummary() : impl_(std::make_unique<Impl>()) {}
+JsonSummary::~JsonSummary() = default;
+JsonSummary::JsonSummary(JsonSummary&&) noexcept = default;
+JsonSummary& JsonSummary::operator=(JsonSummary&&) noexcept = default;
+
+void JsonSummary::set(const std::string& key, double value) {
+  if (std::isfinite(value)) impl_->j[key] = value;
+  else impl_->j[key] = nullptr;
+}
+void JsonSummary::set(const std::string& key, std::int64_t value) { impl_->j[key] = value; }
+void JsonSummary::set(const std::string& key, const std::string& value) { impl_->j[key] = value; }
+void JsonSummary::set(const std::string& key, bool value) { impl_->j[key] = value; }
+void JsonSummary::setObject(const std::string& key, const JsonSummary& value) { impl_->j[key] = value.impl_->j; }
+
+std::string JsonSummary::dump(int indent) const { return impl_->j.dump(indent); }
+
+Status JsonSummary::write(const std::string& path) const {
+  std::ofstream out(path);
+  if (!out) return Status(StatusCode::kIoError, "cannot write " + path);
+  out << dump() << "\n";
+  out.close();
+  if (!out) return Status(StatusCode::kIoError, "write failed for " + path);
+  return Status::ok();
+}
+
+Status CsvWriter::open(const std::string& path, const std::vector<std::string>& columns) {
+  if (columns.empty()) return Status::invalid("csv " + path + ": no columns");
+  for (const auto& c : columns) {
+    if (c.empty() || c.find_first_of(",\n\"") != std::string::npos)
+      return Status::invalid("csv " + path + ": bad column name '" + c + "'");
+  }
+  out_.open(path);
+  if (!out_) return Status(StatusCode::kIoError, "cannot write " + path);
+  path_ = path;
+  columns_ = columns;
+  rows_ = 0;
+  for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+  out_ << "\n";
+  return Status::ok();
+}
+
+Status CsvWriter::writeRow(const std::vector<double>& values) {
+  if (!out_.is_open()) return Status(StatusCode::kIoError, "csv: writeRow before open");
+  if (values.size() != columns_.size())
+    return Status::invalid("csv " + path_ + ": row has " + std::to_string(values.size()) + " values for " +
+                           std::to_string(columns_.size()) + " columns");
+  char buf[32];
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g", values[i]);
+    if (i) out_ << ',';
+    out_ << buf;
+  }
+  out_ << '\n';
+  ++rows_;
+  return out_ ? Status::ok() : Status(StatusCode::kIoError, "write failed for " + path_);
+}
+
+Status CsvWriter::close() {
+  if (!out_.is_open()) return Status::ok();
+  out_.close();
+  return out_ ? Status::ok() : Status(StatusCode::kIoError, "close failed for " + path_);
+}
+
+}  // namespace mobidock::io

@@ -1,0 +1,34 @@
+# SPDX-License-Identifier: Apache-2.0
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(mobidock_core_tests
+  core/geo_test.cpp
+  core/lifecycle_test.cpp
+  core/yaml_params_test.cpp
+  core/result_writer_test.cpp
+  core/zem_test.cpp
+  core/escort_pid_test.cpp
+  core/mpc_test.cpp
+  core/wayline_guidance_test.cpp
+  core/realtime_test.cpp
+)
+target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
+target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)
+
+if(MOBIDOCK_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
+
+# The installed CMake config works for a downstream project: install into a scratch prefix,
+# configure, build and run test/consumer against it.
+add_test(NAME consumer_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+    -DGENERATOR=${CMAKE_GENERATOR} -DSANITIZE=${MOBIDOCK_SANITIZE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)

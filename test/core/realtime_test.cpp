@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: Apache-2.0
+// Proves that the real-time steps allocate nothing: a counting global operator new.
+#include "mobidock/guidance/wayline_guidance.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace mobidock::guidance {
+namespace {
+
+class CountAllocations {
+ public:
+  CountAllocations() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~CountAllocations() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+long allocationsOverApproach(LawType close_range) {
+  WaylineGuidance g;
+  EXPECT_TRUE(g.configure(GuidanceParams::paperDefault(Vec3(0, 0, 0.6), close_range)));
+  geo::KinematicState tauv, ds;
+  tauv.twist.linear = Vec3(0.5, 0, 0);
+  CountAllocations counter;
+  // March the DS from far away onto the final wayline so every law and blend path runs.
+  for (int i = 0; i <= 300; ++i) {
+    const double s = i / 300.0;
+    ds.pose.position = (1 - s) * Vec3(-20, 15, 15) + s * Vec3(0, 0, 0.7);
+    ds.twist.linear = Vec3(0.4, 0, 0);
+    const GuidanceOutput out = g.step(ds, tauv, 0.1);
+    EXPECT_TRUE(out.command.isFinite());
+  }
+  geo::KinematicState bad = ds;
+  bad.pose.position.x() = std::nan("");
+  g.step(bad, tauv, 0.1);  // the bad-input path too
+  g.step(ds, tauv, -1.0);
+  return counter.count();
+}
+
+TEST(Realtime, CounterSeesAllocations) {
+  CountAllocations counter;
+  void* p = ::operator new(16);  // a call, not a new-expression: cannot be elided
+  ::operator delete(p);
+  EXPECT_EQ(counter.count(), 1);
+}
+
+TEST(Realtime, GuidanceStepWithZemAndPidAllocatesNothing) { EXPECT_EQ(allocationsOverApproach(LawType::kPid), 0); }
+
+// NLopt's C code mallocs its SLSQP work arrays inside nlopt_optimize (not seen here); our own
+// MPC code around it must not add any C++ allocation.
+TEST(Realtime, GuidanceStepWithMpcAllocatesNothingInOurCode) { EXPECT_EQ(allocationsOverApproach(LawType::kMpc), 0); }
+
+}  // namespace
+}  // namespace mobidock::guidance

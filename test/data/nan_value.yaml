@@ -1,0 +1,2 @@
+zem:
+  navigation_constant: .nan
