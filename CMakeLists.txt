@@ -40,6 +40,7 @@ add_library(mobidock_core STATIC
   src/geo/geodetic.cpp
   src/guidance/mpc.cpp
   src/guidance/wayline_guidance.cpp
+  src/control/rigid_body_model.cpp
 )
 add_library(mobidock::core ALIAS mobidock_core)
 set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file DS vehicle control: the guidance's 6-DOF acceleration command (local frame, CG)
+/// becomes a body wrench through the vehicle model (inverse dynamics), then thrusts for the
+/// eight thrusters through the allocator.
+///
+///   nu_dot_des = [R^T a - w x v_b;  R^T alpha]   (v_dot_local = R (v_b_dot + w x v_b))
+///   tau        = M nu_dot_des + C_RB(nu) nu + C_A(nu_r) nu_r + D(nu_r) nu_r + g(q) - M_A nu_c_dot
+///
+/// nu_r needs the DS's velocity relative to the water (a DVL's water track, or an estimate).
+/// Compensating drag with the velocity over ground instead is positive feedback in a
+/// current: D(nu) - D(nu - nu_c) grows with nu, and the DS runs away downstream (seen in the
+/// lateral_current scenario before this was fixed). Real-time safe.
+
+#include "mobidock/control/rigid_body_model.hpp"
+#include "mobidock/control/thruster_allocation.hpp"
+#include "mobidock/geo/pose.hpp"
+
+namespace mobidock::control {
+
+template <int N>
+class DsController {
+ public:
+  using Allocator = ThrusterAllocator<N>;
+
+  Status configure(const RigidBodyParams& model, const std::array<typename Allocator::Thruster, N>& thrusters) {
+    if (Status s = model.validate("ds controller model"); !s) return s;
+    model_ = RigidBodyModel(model);
+    return allocator_.configure(thrusters);
+  }
+
+  /// Body wrench for the commanded accelerations [m/s^2, rad/s^2, local] at state `ds`.
+  /// @param v_water_local DS velocity relative to the water [m/s, local]
+  Vec6 wrench(const geo::KinematicState& ds, const Vec3& v_water_local, const Vec3& acc_local,
+              const Vec3& ang_acc_local) const noexcept {
+    const Mat3 Rt = ds.pose.orientation.toRotationMatrix().transpose();
+    Vec6 nu, nu_r;
+    nu.head<3>() = Rt * ds.twist.linear;
+    nu.tail<3>() = Rt * ds.twist.angular;
+    nu_r.head<3>() = Rt * v_water_local;
+    nu_r.tail<3>() = nu.tail<3>();
+    Vec6 nu_c_dot = Vec6::Zero();  // constant current seen from the rotating body
+    nu_c_dot.head<3>() = -nu.tail<3>().cross(nu.head<3>() - nu_r.head<3>());
+    Vec6 nu_dot;
+    nu_dot.head<3>() = Rt * acc_local - nu.tail<3>().cross(nu.head<3>());
+    nu_dot.tail<3>() = Rt * ang_acc_local;
+    return model_.massMatrix() * nu_dot + model_.bias(nu, nu_r, ds.pose.orientation) -
+           model_.params().added_mass * nu_c_dot;
+  }
+
+  /// Thrusts for the command; zero for non-finite input (never NaN out). Real-time safe.
+  typename Allocator::Thrusts thrusts(const geo::KinematicState& ds, const Vec3& v_water_local, const Vec3& acc_local,
+                                      const Vec3& ang_acc_local, Vec6* wrench_out = nullptr) const noexcept {
+    Vec6 tau = wrench(ds, v_water_local, acc_local, ang_acc_local);
+    if (!tau.allFinite()) tau.setZero();
+    if (wrench_out) *wrench_out = tau;
+    return allocator_.allocate(tau);
+  }
+
+  const Allocator& allocator() const { return allocator_; }
+  const RigidBodyModel& model() const { return model_; }
+
+ private:
+  RigidBodyModel model_;
+  Allocator allocator_;
+};
+
+}  // namespace mobidock::control

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file One simulated vehicle: Fossen dynamics (control/rigid_body_model.hpp) integrated
+/// by our own fixed-step RK4 with the full 6x6 mass matrix (added mass is implicit in M, not
+/// a lagged force: the explicit scheme of UUV Simulator diverges when M_A > M_RB, see
+/// shared/reference/vehicle_models.md sec. 4). Bullet is used for contact only.
+///
+/// Actuators: thrusters and propeller with first-order lag and saturation (exact discrete
+/// update per step, held through the RK4 stages); fins with rate-free first-order lag on the
+/// deflection and lift from the local angle of attack, flat beyond stall. The actuator
+/// state is advanced before the rigid-body state within a step.
+
+#include "mobidock/control/rigid_body_model.hpp"
+#include "mobidock/geo/pose.hpp"
+#include "mobidock/sim/current.hpp"
+#include "mobidock/sim/vehicle.hpp"
+
+#include <array>
+
+namespace mobidock::sim {
+
+struct BodyState {
+  Vec3 position = Vec3::Zero();        ///< CG in local [m]
+  Quat orientation = Quat::Identity(); ///< q_local_from_body
+  Vec6 nu = Vec6::Zero();              ///< [v; w] in body
+};
+
+class SimBody {
+ public:
+  static constexpr int kMaxThrusters = 8;
+  static constexpr int kMaxFins = 4;
+
+  /// @throws std::invalid_argument for descriptions it cannot simulate.
+  explicit SimBody(const VehicleDescription& d);
+
+  const VehicleDescription& description() const { return d_; }
+  const control::RigidBodyModel& model() const { return model_; }
+
+  void setState(const BodyState& s) { s_ = s; }
+  const BodyState& state() const { return s_; }
+
+  /// Commands, clamped to the actuator limits; non-finite commands count as zero.
+  void commandThrusters(const double* thrust_n, int n) noexcept;
+  void commandFins(double rudder_rad, double elevator_rad) noexcept;
+  void commandPropeller(double thrust_n) noexcept;
+
+  /// Advances by dt with the current field at time t and an external body wrench (contact).
+  void step(double t, double dt, const CurrentField& current, const Vec6& external_wrench_body) noexcept;
+
+  /// Pose, twist and acceleration in the local frame.
+  geo::KinematicState kinematics() const noexcept;
+  /// Actual (lagged) thruster forces.
+  const std::array<double, kMaxThrusters>& thrusterForces() const { return thrust_; }
+  double finDeflection(int i) const { return fin_delta_[i]; }
+  double propellerThrust() const { return prop_; }
+
+  /// Mechanical energy [J] in still water: 1/2 nu^T M nu + (W - B) z + the buoyancy-couple
+  /// potential B (|r_b| - (R r_b)_z), zero at rest upright.
+  double energy() const noexcept;
+
+ private:
+  struct Deriv {
+    Vec3 p_dot;
+    Eigen::Vector4d q_dot;  // (w, x, y, z)
+    Vec6 nu_dot;
+  };
+  Deriv derivative(const BodyState& s, double t, const CurrentField& current, const Vec6& ext) const noexcept;
+  Vec6 actuatorWrench(const Vec6& nu_r) const noexcept;
+
+  VehicleDescription d_;
+  control::RigidBodyModel model_;
+  BodyState s_;
+  int n_thr_ = 0, n_fin_ = 0;
+  std::array<double, kMaxThrusters> thrust_{}, thrust_cmd_{};
+  std::array<double, kMaxFins> fin_delta_{}, fin_cmd_{};
+  double prop_ = 0.0, prop_cmd_ = 0.0;
+  Vec6 last_nu_dot_ = Vec6::Zero();
+};
+
+}  // namespace mobidock::sim

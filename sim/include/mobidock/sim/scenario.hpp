@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file A docking scenario, loaded from YAML (sim/scenarios/*.yaml; every key in
+/// docs/scenarios.md). Loading is strict: unknown keys and bad values are errors that name
+/// the key (config::ConfigError).
+
+#include "mobidock/geo/geodetic.hpp"
+#include "mobidock/guidance/docking_metric.hpp"
+#include "mobidock/guidance/wayline_guidance.hpp"
+#include "mobidock/sim/current.hpp"
+#include "mobidock/sim/sensors.hpp"
+
+#include <optional>
+#include <string>
+
+namespace mobidock::sim {
+
+struct SpeedProfile {
+  double min_mps = 0.2;
+  double max_mps = 0.7;
+  double step_mps = 0.02;
+  double step_period_s = 5.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string source;               ///< file it came from ("" if built in code)
+  double duration_s = 900.0;        ///< the trial ends as timeout after this
+  geo::GeodeticPoint origin{53.5, 8.1, 0.0};  ///< local frame anchor (German Bight)
+
+  struct Tauv {
+    Vec3 start = Vec3(0, 0, -20);   ///< local ENU [m]
+    double yaw_rad = 0.0;
+    double speed_mps = 0.5;
+    std::optional<SpeedProfile> speed_profile;
+    double rudder_rad = 0.0;        ///< non-zero: fixed rudder, no heading control
+    std::string urdf;               ///< "" -> urdf/tauv.urdf
+  } tauv;
+
+  struct Ds {
+    Vec3 start_offset = Vec3(-20, 15, 15);  ///< from the TAUV start, local frame
+    double yaw_rad = 0.0;
+    std::string urdf;               ///< "" -> urdf/ds.urdf
+  } ds;
+
+  CurrentField current;
+  SensorParams sensors;
+  guidance::LawType close_range = guidance::LawType::kPid;
+  std::string guidance_file;        ///< "" -> config/guidance.yaml
+  guidance::DockingCriterionParams success;
+  double max_contact_speed_mps = 0.25;  ///< a hull contact faster than this is a collision
+
+  double physics_dt_s = 0.01;
+  double control_dt_s = 0.1;
+  double log_dt_s = 0.1;
+  double abort_distance_m = 150.0;  ///< the DS giving up: farther than this from the TAUV
+
+  Status validate() const;
+};
+
+/// @throws config::ConfigError naming the key.
+Scenario loadScenario(const std::string& file);
+Scenario parseScenario(const std::string& yaml_text, const std::string& source);
+
+}  // namespace mobidock::sim

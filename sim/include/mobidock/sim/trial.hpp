@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file One closed-loop docking trial, DS + TAUV, headless and without ROS. A library call
+/// that the mobidock_trial executable, a Monte Carlo campaign runner and a ROS node can all
+/// drive: build a Trial, call step() until it returns false (or run() with an observer), read
+/// result(). Deterministic for a seed: same seed, same result, bit for bit. The trial reads
+/// no clock; callers time it.
+///
+/// Per control period (scenario.control_dt_s): sensors -> MeasurementBus -> odometry ->
+/// WaylineGuidance -> DsController (wrench, thruster allocation) -> physics substeps with
+/// Bullet contact. Odometry is "truth" for now (labelled so in every output); the odometry
+/// filter issue plugs the UKF in at TrialOdometry, fed by what the bus delivers.
+
+#include "mobidock/comms/measurement_bus.hpp"
+#include "mobidock/control/ds_controller.hpp"
+#include "mobidock/guidance/wayline_guidance.hpp"
+#include "mobidock/sim/body.hpp"
+#include "mobidock/sim/contact.hpp"
+#include "mobidock/sim/scenario.hpp"
+#include "mobidock/sim/sensors.hpp"
+#include "mobidock/sim/tauv_autopilot.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+
+namespace mobidock::sim {
+
+enum class Outcome { kRunning, kDocked, kAborted, kTimeout, kCollision };
+const char* toString(Outcome o);
+
+struct TrialOptions {
+  std::uint64_t seed = 1;
+  std::optional<guidance::LawType> close_range;  ///< overrides the scenario's
+  std::string data_dir;  ///< where urdf/ and config/ live; "" -> the source tree's
+};
+
+/// Everything observable after a control period.
+struct TrialSample {
+  double t_s = 0.0;
+  geo::KinematicState ds, tauv;
+  guidance::GuidanceOutput guidance;
+  guidance::DockingError error;   ///< interface to interface
+  double max_thrust_fraction = 0.0;
+  bool contact = false;
+};
+
+struct TrialResult {
+  std::string scenario;
+  std::string guidance;  ///< close-range law
+  std::string odometry = "truth";
+  std::uint64_t seed = 0;
+  Outcome outcome = Outcome::kRunning;
+  std::string reason;
+  double terminal_error_m = 0.0;
+  double time_to_dock_s = std::numeric_limits<double>::quiet_NaN();
+  double contact_speed_mps = 0.0;  ///< largest hull approach speed at contact (0: none)
+  int contacts = 0;                ///< physics steps with hull contact
+  double sim_time_s = 0.0;
+  double min_error_m = std::numeric_limits<double>::infinity();
+  comms::BusCounters measurements;
+  int guidance_faults = 0;         ///< steps whose status was not ok
+};
+
+class Trial {
+ public:
+  /// @throws config::ConfigError / UrdfError / std::invalid_argument with a clear message.
+  Trial(const Scenario& scenario, const TrialOptions& options);
+  ~Trial();
+
+  /// Advances one control period. Returns false once the trial has ended.
+  bool step();
+  /// Runs to the end, calling on_sample after every control period.
+  const TrialResult& run(const std::function<void(const TrialSample&)>& on_sample = {});
+
+  const TrialSample& sample() const { return sample_; }
+  const TrialResult& result() const { return result_; }
+  const Scenario& scenario() const { return scenario_; }
+  /// Where the DS CG sits in the TAUV frame when the interfaces coincide.
+  const Vec3& dockOffset() const { return dock_offset_; }
+
+ private:
+  void finish(Outcome o, const std::string& reason);
+  void updateTauvCommand(double t);
+
+  Scenario scenario_;
+  TrialOptions options_;
+  VehicleDescription ds_desc_, tauv_desc_;
+  std::unique_ptr<SimBody> ds_, tauv_;
+  std::unique_ptr<ContactWorld> contact_;
+  std::unique_ptr<geo::LocalTangentPlane> ltp_;
+  std::unique_ptr<SensorSuite> sensors_;
+  std::unique_ptr<comms::MeasurementBus> bus_;
+  guidance::WaylineGuidance guidance_;
+  control::DsController<8> controller_;
+  TauvAutopilot autopilot_;
+  guidance::DockingCriterion criterion_;
+  Vec3 ds_interface_ = Vec3::Zero(), tauv_interface_ = Vec3::Zero(), dock_offset_ = Vec3::Zero();
+  std::mt19937_64 profile_rng_;
+  double tauv_speed_cmd_ = 0.0, next_speed_step_ = 0.0;
+  double t_ = 0.0;
+  int substeps_ = 10;
+  TrialSample sample_;
+  TrialResult result_;
+  Vec6 contact_ds_ = Vec6::Zero(), contact_tauv_ = Vec6::Zero();
+};
+
+/// The urdf/, config/ and sim/scenarios/ root of the source tree this library was built from.
+std::string defaultDataDir();
+
+}  // namespace mobidock::sim

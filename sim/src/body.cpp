@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/body.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mobidock::sim {
+
+namespace {
+double finiteOrZero(double x) { return std::isfinite(x) ? x : 0.0; }
+
+Quat addScaled(const Quat& q, const Eigen::Vector4d& dq, double h) {
+  Quat out(q.w() + h * dq(0), q.x() + h * dq(1), q.y() + h * dq(2), q.z() + h * dq(3));
+  return out;
+}
+}  // namespace
+
+SimBody::SimBody(const VehicleDescription& d) : d_(d), model_(d.body) {
+  n_thr_ = static_cast<int>(d.thrusters.size());
+  n_fin_ = static_cast<int>(d.fins.size());
+  if (n_thr_ > kMaxThrusters) throw std::invalid_argument(d.source + ": at most 8 thrusters are simulated");
+  if (n_fin_ > kMaxFins) throw std::invalid_argument(d.source + ": at most 4 fins are simulated");
+}
+
+void SimBody::commandThrusters(const double* thrust_n, int n) noexcept {
+  for (int i = 0; i < n_thr_; ++i) {
+    const double f = i < n ? finiteOrZero(thrust_n[i]) : 0.0;
+    thrust_cmd_[i] = std::clamp(f, d_.thrusters[i].min_thrust_n, d_.thrusters[i].max_thrust_n);
+  }
+}
+
+void SimBody::commandFins(double rudder_rad, double elevator_rad) noexcept {
+  for (int i = 0; i < n_fin_; ++i) {
+    const FinDesc& f = d_.fins[i];
+    const double c = finiteOrZero(f.type == FinType::kRudder ? rudder_rad : elevator_rad);
+    fin_cmd_[i] = std::clamp(c, -f.max_deflection_rad, f.max_deflection_rad);
+  }
+}
+
+void SimBody::commandPropeller(double thrust_n) noexcept {
+  if (!d_.propeller) return;
+  prop_cmd_ = std::clamp(finiteOrZero(thrust_n), d_.propeller->min_thrust_n, d_.propeller->max_thrust_n);
+}
+
+Vec6 SimBody::actuatorWrench(const Vec6& nu_r) const noexcept {
+  Vec6 tau = Vec6::Zero();
+  for (int i = 0; i < n_thr_; ++i) {
+    const ThrusterDesc& t = d_.thrusters[i];
+    const Vec3 f = t.axis * thrust_[i];
+    tau.head<3>() += f;
+    tau.tail<3>() += t.position.cross(f);
+  }
+  if (d_.propeller) {
+    tau(0) += prop_;
+    tau(3) += d_.propeller->torque_per_thrust_m * prop_;
+  }
+  const Vec3 v_r = nu_r.head<3>(), w = nu_r.tail<3>();
+  for (int i = 0; i < n_fin_; ++i) {
+    const FinDesc& f = d_.fins[i];
+    const Vec3 v_fin = v_r + w.cross(f.position);  // water-relative velocity of the fin
+    const double u = v_fin.x();
+    const double cross = f.type == FinType::kRudder ? v_fin.y() : v_fin.z();
+    const double q_dyn = 0.5 * d_.fluid_density * (u * u + cross * cross);
+    if (q_dyn < 1e-12) continue;
+    // Effective angle of attack: deflection plus the flow angle at the fin (which makes
+    // the fins weathercock the hull). Sign: the force opposes the fin's sideways motion.
+    const double sgn = u >= 0.0 ? 1.0 : -1.0;
+    const double alpha = fin_delta_[i];
+    const double flow = std::atan2(cross, std::abs(u));
+    const double alpha_eff = std::clamp(sgn * alpha + flow, -f.stall_rad, f.stall_rad);
+    const double lift = -q_dyn * f.area_m2 * f.lift_slope_per_rad * alpha_eff;
+    Vec3 force = Vec3::Zero();
+    if (f.type == FinType::kRudder) force.y() = lift;
+    else force.z() = lift;
+    tau.head<3>() += force;
+    tau.tail<3>() += f.position.cross(force);
+  }
+  return tau;
+}
+
+SimBody::Deriv SimBody::derivative(const BodyState& s, double t, const CurrentField& current, const Vec6& ext) const noexcept {
+  const Quat q = s.orientation.normalized();
+  const geo::Mat3 Rt = q.toRotationMatrix().transpose();
+  const Vec3 w = s.nu.tail<3>();
+  const Vec3 vc_body = Rt * current.velocity(t);
+  Vec6 nu_c = Vec6::Zero();
+  nu_c.head<3>() = vc_body;
+  Vec6 nu_c_dot = Vec6::Zero();
+  nu_c_dot.head<3>() = Rt * current.acceleration(t) - w.cross(vc_body);
+  const Vec6 nu_r = s.nu - nu_c;
+  const Vec6 tau = actuatorWrench(nu_r) + ext;
+  Deriv d;
+  d.nu_dot = model_.acceleration(tau, s.nu, nu_r, q, nu_c_dot);
+  d.p_dot = q * s.nu.head<3>();
+  // q_dot = 1/2 q (x) (0, w)
+  const Quat qw = q * Quat(0.0, w.x(), w.y(), w.z());
+  d.q_dot = 0.5 * Eigen::Vector4d(qw.w(), qw.x(), qw.y(), qw.z());
+  return d;
+}
+
+void SimBody::step(double t, double dt, const CurrentField& current, const Vec6& ext) noexcept {
+  if (!(dt > 0.0)) return;
+  for (int i = 0; i < n_thr_; ++i) {
+    const double a = 1.0 - std::exp(-dt / d_.thrusters[i].time_constant_s);
+    thrust_[i] += a * (thrust_cmd_[i] - thrust_[i]);
+  }
+  for (int i = 0; i < n_fin_; ++i) {
+    const double a = 1.0 - std::exp(-dt / d_.fins[i].time_constant_s);
+    fin_delta_[i] += a * (fin_cmd_[i] - fin_delta_[i]);
+  }
+  if (d_.propeller) prop_ += (1.0 - std::exp(-dt / d_.propeller->time_constant_s)) * (prop_cmd_ - prop_);
+
+  auto advance = [&](const BodyState& base, const Deriv& k, double h) {
+    BodyState o;
+    o.position = base.position + h * k.p_dot;
+    o.orientation = addScaled(base.orientation, k.q_dot, h);
+    o.nu = base.nu + h * k.nu_dot;
+    return o;
+  };
+  const Deriv k1 = derivative(s_, t, current, ext);
+  const Deriv k2 = derivative(advance(s_, k1, 0.5 * dt), t + 0.5 * dt, current, ext);
+  const Deriv k3 = derivative(advance(s_, k2, 0.5 * dt), t + 0.5 * dt, current, ext);
+  const Deriv k4 = derivative(advance(s_, k3, dt), t + dt, current, ext);
+  Deriv sum;
+  sum.p_dot = (k1.p_dot + 2.0 * k2.p_dot + 2.0 * k3.p_dot + k4.p_dot) / 6.0;
+  sum.q_dot = (k1.q_dot + 2.0 * k2.q_dot + 2.0 * k3.q_dot + k4.q_dot) / 6.0;
+  sum.nu_dot = (k1.nu_dot + 2.0 * k2.nu_dot + 2.0 * k3.nu_dot + k4.nu_dot) / 6.0;
+  s_ = advance(s_, sum, dt);
+  s_.orientation.normalize();
+  last_nu_dot_ = sum.nu_dot;
+}
+
+geo::KinematicState SimBody::kinematics() const noexcept {
+  geo::KinematicState k;
+  k.pose.position = s_.position;
+  k.pose.orientation = s_.orientation;
+  const geo::Mat3 R = s_.orientation.toRotationMatrix();
+  const Vec3 v = s_.nu.head<3>(), w = s_.nu.tail<3>();
+  k.twist.linear = R * v;
+  k.twist.angular = R * w;
+  k.linear_acc = R * (last_nu_dot_.head<3>() + w.cross(v));
+  k.angular_acc = R * last_nu_dot_.tail<3>();
+  return k;
+}
+
+double SimBody::energy() const noexcept {
+  const double kinetic = 0.5 * s_.nu.dot(model_.massMatrix() * s_.nu);
+  const auto& b = d_.body;
+  const Vec3 cob = s_.orientation * b.cob_in_body;
+  // Buoyancy potential measured from the upright rest attitude, so it is zero there.
+  return kinetic + (b.weight_n - b.buoyancy_n) * s_.position.z() + b.buoyancy_n * (b.cob_in_body.norm() - cob.z());
+}
+
+}  // namespace mobidock::sim

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/scenario.hpp"
+
+#include "mobidock/config/params_yaml.hpp"
+#include "mobidock/config/yaml_reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace mobidock::sim {
+
+using config::ConfigError;
+using config::MapReader;
+
+Status Scenario::validate() const {
+  auto bad = [](const std::string& m) { return Status::invalid(m); };
+  if (name.empty()) return bad("name must not be empty");
+  if (!(duration_s > 0.0 && duration_s <= 86400.0)) return bad("duration_s must be in (0, 86400], got " + std::to_string(duration_s));
+  if (Status s = geo::validate(origin); !s) return bad("origin." + s.message());
+  if (!tauv.start.allFinite() || tauv.start.z() > 0.0) return bad("tauv.start must be finite and under water (z <= 0)");
+  if (!(tauv.speed_mps >= 0.0 && tauv.speed_mps <= 2.5)) return bad("tauv.speed_mps must be in [0, 2.5], got " + std::to_string(tauv.speed_mps));
+  if (tauv.speed_profile) {
+    const SpeedProfile& p = *tauv.speed_profile;
+    if (!(p.min_mps >= 0.0 && p.min_mps <= p.max_mps && p.max_mps <= 2.5)) return bad("tauv.speed_profile needs 0 <= min_mps <= max_mps <= 2.5");
+    if (!(p.step_mps > 0.0 && p.step_mps <= p.max_mps - p.min_mps + 1e-12)) return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
+    if (!(p.step_period_s > 0.0)) return bad("tauv.speed_profile.step_period_s must be > 0");
+    if (tauv.speed_mps < p.min_mps || tauv.speed_mps > p.max_mps) return bad("tauv.speed_mps must lie inside the speed_profile range");
+  }
+  if (!(std::abs(tauv.rudder_rad) <= geo::degToRad(30.0))) return bad("tauv.rudder_deg must be within +-30");
+  if (!ds.start_offset.allFinite()) return bad("ds.start_offset must be finite");
+  if ((tauv.start + ds.start_offset).z() > 0.0) return bad("ds.start_offset puts the DS above the surface");
+  if (Status s = current.validate(); !s) return s;
+  if (Status s = sensors.validate(); !s) return s;
+  if (Status s = success.validate(); !s) return s;
+  if (!(max_contact_speed_mps > 0.0)) return bad("success.max_contact_speed_mps must be > 0");
+  if (!(physics_dt_s > 0.0 && physics_dt_s <= 0.05)) return bad("simulation.physics_dt_s must be in (0, 0.05], got " + std::to_string(physics_dt_s));
+  const double ratio = control_dt_s / physics_dt_s;
+  if (!(control_dt_s >= physics_dt_s && std::abs(ratio - std::round(ratio)) < 1e-9))
+    return bad("simulation.control_dt_s must be a whole multiple of physics_dt_s");
+  if (!(log_dt_s >= control_dt_s)) return bad("simulation.log_dt_s must be >= control_dt_s");
+  if (!(abort_distance_m > (ds.start_offset.norm()))) return bad("simulation.abort_distance_m must exceed the starting distance");
+  return Status::ok();
+}
+
+namespace {
+
+void readPosYaw(const MapReader& m, Vec3& pos, double& yaw_rad) {
+  m.read("x", pos.x());
+  m.read("y", pos.y());
+  m.read("z", pos.z());
+  double yaw_deg = geo::radToDeg(yaw_rad);
+  m.read("yaw_deg", yaw_deg);
+  yaw_rad = geo::degToRad(yaw_deg);
+}
+
+void readDeg(const MapReader& m, const std::string& key, double& rad) {
+  double deg = geo::radToDeg(rad);
+  m.read(key, deg);
+  rad = geo::degToRad(deg);
+}
+
+void readCurrentVec(const MapReader& m, Vec3& v) {
+  m.read("east_mps", v.x());
+  m.read("north_mps", v.y());
+  m.read("up_mps", v.z());
+}
+
+}  // namespace
+
+Scenario parseScenario(const std::string& text, const std::string& source) {
+  const MapReader m = MapReader::fromString(text, source);
+  Scenario s;
+  s.source = source;
+  m.require("name", s.name);
+  m.read("duration_s", s.duration_s);
+  if (auto o = m.optionalChild("origin")) {
+    o->read("latitude_deg", s.origin.latitude_deg);
+    o->read("longitude_deg", s.origin.longitude_deg);
+  }
+  if (auto t = m.optionalChild("tauv")) {
+    if (auto st = t->optionalChild("start")) readPosYaw(*st, s.tauv.start, s.tauv.yaw_rad);
+    t->read("speed_mps", s.tauv.speed_mps);
+    if (auto sp = t->optionalChild("speed_profile")) {
+      SpeedProfile p;
+      sp->read("min_mps", p.min_mps);
+      sp->read("max_mps", p.max_mps);
+      sp->read("step_mps", p.step_mps);
+      sp->read("step_period_s", p.step_period_s);
+      s.tauv.speed_profile = p;
+    }
+    readDeg(*t, "rudder_deg", s.tauv.rudder_rad);
+    t->read("urdf", s.tauv.urdf);
+  }
+  if (auto d = m.optionalChild("ds")) {
+    if (auto st = d->optionalChild("start_offset")) readPosYaw(*st, s.ds.start_offset, s.ds.yaw_rad);
+    d->read("urdf", s.ds.urdf);
+  }
+  if (auto c = m.optionalChild("current")) {
+    readCurrentVec(*c, s.current.mean);
+    if (auto a = c->optionalChild("amplitude")) readCurrentVec(*a, s.current.amplitude);
+    c->read("period_s", s.current.period_s);
+  }
+  if (auto se = m.optionalChild("sensors")) {
+    SensorParams& p = s.sensors;
+    if (auto n = se->optionalChild("ds_nav")) {
+      n->read("rate_hz", p.ds_nav.rate_hz);
+      n->read("position_sigma_m", p.ds_nav.position_sigma_m);
+      n->read("velocity_sigma_mps", p.ds_nav.velocity_sigma_mps);
+      readDeg(*n, "attitude_sigma_deg", p.ds_nav.attitude_sigma_rad);
+      n->read("latency_s", p.ds_nav.latency_s);
+    }
+    if (auto u = se->optionalChild("usbl")) {
+      u->read("rate_hz", p.usbl.rate_hz);
+      u->read("latency_s", p.usbl.latency_s);
+      u->read("range_sigma_m", p.usbl.range_sigma_m);
+      readDeg(*u, "bearing_sigma_deg", p.usbl.bearing_sigma_rad);
+      u->read("outlier_probability", p.usbl.outlier_probability);
+      u->read("outlier_sigma_m", p.usbl.outlier_sigma_m);
+      u->read("loss_probability", p.usbl.loss_probability);
+    }
+    if (auto t = se->optionalChild("telemetry")) {
+      t->read("rate_hz", p.telemetry.rate_hz);
+      t->read("latency_s", p.telemetry.latency_s);
+      t->read("position_sigma_m", p.telemetry.position_sigma_m);
+      t->read("velocity_sigma_mps", p.telemetry.velocity_sigma_mps);
+      readDeg(*t, "attitude_sigma_deg", p.telemetry.attitude_sigma_rad);
+      t->read("loss_probability", p.telemetry.loss_probability);
+    }
+    if (auto k = se->optionalChild("marker")) {
+      k->read("max_range_m", p.marker.max_range_m);
+      k->read("visibility_m", p.marker.visibility_m);
+      readDeg(*k, "half_fov_deg", p.marker.half_fov_rad);
+      k->read("rate_hz", p.marker.rate_hz);
+      k->read("sigma_m", p.marker.sigma_m);
+      readDeg(*k, "angle_sigma_deg", p.marker.angle_sigma_rad);
+      k->read("latency_s", p.marker.latency_s);
+    }
+  }
+  if (auto g = m.optionalChild("guidance")) {
+    std::string law = "pid";
+    g->read("close_range", law);
+    if (law == "pid") s.close_range = guidance::LawType::kPid;
+    else if (law == "mpc") s.close_range = guidance::LawType::kMpc;
+    else g->fail("close_range", "= '" + law + "': expected pid or mpc");
+    g->read("params", s.guidance_file);
+  }
+  if (auto su = m.optionalChild("success")) {
+    su->read("max_distance_m", s.success.max_distance_m);
+    su->read("max_rel_speed_mps", s.success.max_rel_speed_mps);
+    readDeg(*su, "max_attitude_deg", s.success.max_attitude_rad);
+    su->read("hold_s", s.success.hold_s);
+    su->read("max_contact_speed_mps", s.max_contact_speed_mps);
+  }
+  if (auto si = m.optionalChild("simulation")) {
+    si->read("physics_dt_s", s.physics_dt_s);
+    si->read("control_dt_s", s.control_dt_s);
+    si->read("log_dt_s", s.log_dt_s);
+    si->read("abort_distance_m", s.abort_distance_m);
+  }
+  m.finish();
+  if (Status st = s.validate(); !st) throw ConfigError(source + ": " + st.message());
+  return s;
+}
+
+Scenario loadScenario(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScenario(ss.str(), file);
+}
+
+}  // namespace mobidock::sim

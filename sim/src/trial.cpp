@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/trial.hpp"
+
+#include "mobidock/config/params_yaml.hpp"
+#include "mobidock/sim/urdf_loader.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace mobidock::sim {
+
+const char* toString(Outcome o) {
+  switch (o) {
+    case Outcome::kRunning: return "running";
+    case Outcome::kDocked: return "docked";
+    case Outcome::kAborted: return "aborted";
+    case Outcome::kTimeout: return "timeout";
+    case Outcome::kCollision: return "collision";
+  }
+  return "unknown";
+}
+
+std::string defaultDataDir() {
+  if (const char* env = std::getenv("MOBIDOCK_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  return MOBIDOCK_SOURCE_DIR;
+}
+
+namespace {
+
+std::string resolve(const std::string& data_dir, const std::string& given, const std::string& fallback) {
+  const std::string& path = given.empty() ? fallback : given;
+  if (!path.empty() && path.front() == '/') return path;
+  return data_dir + "/" + path;
+}
+
+geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pose>& f, const char* name) {
+  if (!f) throw std::invalid_argument(v.source + ": needs a '" + name + "' link");
+  return f->position;
+}
+
+}  // namespace
+
+Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(scenario), options_(options) {
+  if (Status s = scenario_.validate(); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
+  if (options.close_range) scenario_.close_range = *options.close_range;
+  const std::string data = options.data_dir.empty() ? defaultDataDir() : options.data_dir;
+  ds_desc_ = loadVehicleUrdf(resolve(data, scenario_.ds.urdf, "urdf/ds.urdf"));
+  tauv_desc_ = loadVehicleUrdf(resolve(data, scenario_.tauv.urdf, "urdf/tauv.urdf"));
+  if (ds_desc_.thrusters.size() != 8) throw std::invalid_argument(ds_desc_.source + ": the DS needs exactly 8 thrusters");
+  ds_interface_ = requireFrame(ds_desc_, ds_desc_.docking_interface, "docking_interface");
+  tauv_interface_ = requireFrame(tauv_desc_, tauv_desc_.docking_interface, "docking_interface");
+  dock_offset_ = tauv_interface_ - ds_interface_;
+
+  const guidance::GuidanceParams gp =
+      config::loadGuidanceFile(resolve(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_, scenario_.close_range);
+  if (Status s = guidance_.configure(gp); !s) throw std::invalid_argument("guidance: " + s.message());
+
+  std::array<control::ThrusterAllocator<8>::Thruster, 8> thr;
+  for (int i = 0; i < 8; ++i) {
+    const ThrusterDesc& d = ds_desc_.thrusters[i];
+    thr[i] = {d.position, d.axis, d.min_thrust_n, d.max_thrust_n};
+  }
+  if (Status s = controller_.configure(ds_desc_.body, thr); !s) throw std::invalid_argument(ds_desc_.source + ": " + s.message());
+
+  ds_ = std::make_unique<SimBody>(ds_desc_);
+  tauv_ = std::make_unique<SimBody>(tauv_desc_);
+  contact_ = std::make_unique<ContactWorld>(ds_desc_, tauv_desc_);
+  ltp_ = std::make_unique<geo::LocalTangentPlane>(scenario_.origin);
+  sensors_ = std::make_unique<SensorSuite>(scenario_.sensors, ds_desc_, tauv_desc_, *ltp_, options.seed);
+  bus_ = std::make_unique<comms::MeasurementBus>();
+  if (Status s = bus_->configure(scenario_.sensors.channels()); !s) throw std::invalid_argument(s.message());
+  criterion_ = guidance::DockingCriterion(scenario_.success);
+  profile_rng_.seed(options.seed ^ 0x9E3779B97F4A7C15ull);
+
+  // Both start in equilibrium with the water: the TAUV at its speed through the water, the
+  // DS at rest in it, both carried by the current (no start-up sideslip transient).
+  const Vec3 c0 = scenario_.current.velocity(0.0);
+  BodyState ts;
+  ts.position = scenario_.tauv.start;
+  ts.orientation = geo::quatFromRpy(0, 0, scenario_.tauv.yaw_rad);
+  ts.nu.head<3>() = ts.orientation.conjugate() * c0 + Vec3(scenario_.tauv.speed_mps, 0, 0);
+  tauv_->setState(ts);
+  BodyState dss;
+  dss.position = scenario_.tauv.start + scenario_.ds.start_offset;
+  dss.orientation = geo::quatFromRpy(0, 0, scenario_.tauv.yaw_rad + scenario_.ds.yaw_rad);
+  dss.nu.head<3>() = dss.orientation.conjugate() * c0;
+  ds_->setState(dss);
+  tauv_speed_cmd_ = scenario_.tauv.speed_mps;
+  next_speed_step_ = scenario_.tauv.speed_profile ? scenario_.tauv.speed_profile->step_period_s : 0.0;
+  substeps_ = static_cast<int>(std::lround(scenario_.control_dt_s / scenario_.physics_dt_s));
+
+  result_.scenario = scenario_.name;
+  result_.guidance = guidance::toString(scenario_.close_range);
+  result_.seed = options.seed;
+  sample_.ds = ds_->kinematics();
+  sample_.tauv = tauv_->kinematics();
+  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, gp.metric);
+}
+
+Trial::~Trial() = default;
+
+void Trial::finish(Outcome o, const std::string& reason) {
+  if (result_.outcome != Outcome::kRunning) return;
+  result_.outcome = o;
+  result_.reason = reason;
+  result_.sim_time_s = t_;
+  result_.terminal_error_m = sample_.error.position_m;
+  result_.measurements = bus_->counters();
+}
+
+void Trial::updateTauvCommand(double t) {
+  if (const auto& p = scenario_.tauv.speed_profile; p && t + 1e-9 >= next_speed_step_) {
+    next_speed_step_ += p->step_period_s;
+    double dir = (profile_rng_() & 1u) ? 1.0 : -1.0;
+    if (tauv_speed_cmd_ + dir * p->step_mps > p->max_mps + 1e-9 || tauv_speed_cmd_ + dir * p->step_mps < p->min_mps - 1e-9) dir = -dir;
+    tauv_speed_cmd_ = std::clamp(tauv_speed_cmd_ + dir * p->step_mps, p->min_mps, p->max_mps);
+  }
+  std::optional<double> rudder;
+  if (scenario_.tauv.rudder_rad != 0.0) rudder = scenario_.tauv.rudder_rad;
+  const TauvCommand c = autopilot_.step(tauv_->kinematics(), tauv_speed_cmd_, scenario_.tauv.yaw_rad,
+                                        scenario_.tauv.start.z(), rudder, scenario_.control_dt_s);
+  tauv_->commandPropeller(c.propeller_n);
+  tauv_->commandFins(c.rudder_rad, c.elevator_rad);
+}
+
+bool Trial::step() {
+  if (result_.outcome != Outcome::kRunning) return false;
+  const double dt_c = scenario_.control_dt_s;
+  const double dt_p = scenario_.physics_dt_s;
+
+  // Odometry: truth (labelled in outputs). Measurements still flow through the bus so the
+  // channel counters are real; the UKF will consume them here.
+  bus_->deliver(t_, [](const estimation::Measurement&) {});
+  const geo::KinematicState ds_odom = ds_->kinematics();
+  const geo::KinematicState tauv_odom = tauv_->kinematics();
+
+  const guidance::GuidanceOutput g = guidance_.step(ds_odom, tauv_odom, dt_c);
+  if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
+  // Water-relative velocity: a DVL water track (truth here, like the rest of the odometry).
+  const Vec3 v_water = ds_odom.twist.linear - scenario_.current.velocity(t_);
+  const auto f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+  ds_->commandThrusters(f.data(), 8);
+  double frac = 0.0;
+  for (int i = 0; i < 8; ++i) frac = std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);
+  updateTauvCommand(t_);
+
+  bool contact = false;
+  for (int k = 0; k < substeps_; ++k) {
+    const ContactReport c = contact_->update(ds_->kinematics(), tauv_->kinematics());
+    if (c.in_contact) {
+      contact = true;
+      ++result_.contacts;
+      result_.contact_speed_mps = std::max(result_.contact_speed_mps, c.normal_speed_mps);
+    }
+    ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body);
+    tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body);
+    t_ += dt_p;
+    sensors_->sample(t_, ds_->kinematics(), tauv_->kinematics(), *bus_);
+  }
+
+  sample_.t_s = t_;
+  sample_.ds = ds_->kinematics();
+  sample_.tauv = tauv_->kinematics();
+  sample_.guidance = g;
+  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, guidance::DockingMetricParams{});
+  sample_.max_thrust_fraction = frac;
+  sample_.contact = contact;
+  result_.min_error_m = std::min(result_.min_error_m, sample_.error.position_m);
+
+  if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {
+    finish(Outcome::kAborted, "vehicle state became non-finite");
+  } else if (result_.contact_speed_mps > scenario_.max_contact_speed_mps) {
+    finish(Outcome::kCollision, "hull contact at " + std::to_string(result_.contact_speed_mps) + " m/s");
+  } else if (g.status == guidance::StepStatus::kNonFiniteInput || g.status == guidance::StepStatus::kNotConfigured) {
+    finish(Outcome::kAborted, std::string("guidance reported ") + guidance::toString(g.status));
+  } else if (criterion_.update(sample_.error, dt_c)) {
+    result_.time_to_dock_s = t_;
+    finish(Outcome::kDocked, "interfaces within tolerance for " + std::to_string(scenario_.success.hold_s) + " s");
+  } else if ((sample_.ds.pose.position - sample_.tauv.pose.position).norm() > scenario_.abort_distance_m) {
+    finish(Outcome::kAborted, "DS farther than abort_distance_m from the TAUV");
+  } else if (t_ >= scenario_.duration_s - 1e-9) {
+    finish(Outcome::kTimeout, "duration_s reached");
+  }
+  return result_.outcome == Outcome::kRunning;
+}
+
+const TrialResult& Trial::run(const std::function<void(const TrialSample&)>& on_sample) {
+  bool more = true;
+  while (more) {
+    more = step();
+    if (on_sample) on_sample(sample_);
+  }
+  return result_;
+}
+
+}  // namespace mobidock::sim

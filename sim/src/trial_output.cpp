@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/trial_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace mobidock::sim {
+
+Status TrialRecorder::open(const std::string& csv_path, double log_dt_s) {
+  log_dt_ = log_dt_s;
+  next_ = 0.0;
+  status_ = csv_.open(csv_path, {"t_s", "distance_m", "metric_m", "rel_speed_mps", "attitude_err_rad", "law_weight", "wayline", "law",
+                                 "ds_x", "ds_y", "ds_z", "tauv_x", "tauv_y", "tauv_z", "cmd_ax", "cmd_ay", "cmd_az", "thrust_fraction",
+                                 "contact", "guidance_status"});
+  return status_;
+}
+
+void TrialRecorder::record(const TrialSample& s, bool last) {
+  if (!status_ || (!last && s.t_s + 1e-9 < next_)) return;
+  next_ += log_dt_;
+  const auto& g = s.guidance;
+  row_ = {s.t_s, s.error.position_m, s.error.metric_m, s.error.rel_speed_mps, s.error.attitude_rad, g.weight,
+          static_cast<double>(g.active_wayline), static_cast<double>(static_cast<int>(g.dominant_law)),
+          s.ds.pose.position.x(), s.ds.pose.position.y(), s.ds.pose.position.z(),
+          s.tauv.pose.position.x(), s.tauv.pose.position.y(), s.tauv.pose.position.z(),
+          g.command.linear_acc.x(), g.command.linear_acc.y(), g.command.linear_acc.z(), s.max_thrust_fraction,
+          s.contact ? 1.0 : 0.0, static_cast<double>(static_cast<int>(g.status))};
+  status_ = csv_.writeRow(row_);
+}
+
+Status TrialRecorder::close() {
+  const Status s = csv_.close();
+  return status_ ? s : status_;
+}
+
+io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
+  io::JsonSummary j;
+  j.set("scenario", r.scenario);
+  j.set("guidance", r.guidance);
+  j.set("odometry", r.odometry);
+  j.set("seed", static_cast<std::int64_t>(r.seed));
+  j.set("outcome", toString(r.outcome));
+  j.set("reason", r.reason);
+  j.set("terminal_error_m", r.terminal_error_m);
+  j.set("min_error_m", r.min_error_m);
+  j.set("time_to_dock_s", r.time_to_dock_s);
+  j.set("contact_speed_mps", r.contact_speed_mps);
+  j.set("contact_steps", r.contacts);
+  j.set("sim_time_s", r.sim_time_s);
+  j.set("wall_s", wall_s);
+  j.set("realtime_factor", wall_s > 0.0 ? r.sim_time_s / wall_s : std::nan(""));
+  j.set("guidance_faults", r.guidance_faults);
+  io::JsonSummary m;
+  for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
+    io::JsonSummary c;
+    c.set("sent", static_cast<std::int64_t>(r.measurements.sent[k]));
+    c.set("delivered", static_cast<std::int64_t>(r.measurements.delivered[k]));
+    c.set("lost", static_cast<std::int64_t>(r.measurements.lost[k]));
+    c.set("overflowed", static_cast<std::int64_t>(r.measurements.overflowed[k]));
+    m.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
+  }
+  j.setObject("measurements", m);
+  return j;
+}
+
+std::string oneLine(const TrialResult& r, double wall_s) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s [%s, seed %llu, odometry %s]: %s after %.1f s sim (%.3f s wall, %.0fx real time), terminal error %.3f m, "
+                "contact speed %.3f m/s%s%s",
+                r.scenario.c_str(), r.guidance.c_str(), static_cast<unsigned long long>(r.seed), r.odometry.c_str(),
+                toString(r.outcome), r.sim_time_s, wall_s, wall_s > 0 ? r.sim_time_s / wall_s : 0.0, r.terminal_error_m,
+                r.contact_speed_mps, r.reason.empty() ? "" : " - ", r.reason.c_str());
+  return buf;
+}
+
+}  // namespace mobidock::sim

@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/urdf_loader.hpp"
+
+#include <console_bridge/console.h>
+#include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace mobidock::sim {
+
+namespace {
+
+constexpr const char* kExtension = "mobidock:hydrodynamics";
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) { throw UrdfError(source + ": " + what); }
+
+geo::Pose toPose(const urdf::Pose& p) {
+  geo::Pose out;
+  out.position = Vec3(p.position.x, p.position.y, p.position.z);
+  out.orientation = Quat(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized();
+  return out;
+}
+
+// Pose of `link` in base_link, walking fixed (or any) joints up to the root.
+geo::Pose poseInBase(const urdf::ModelInterface& model, const std::string& link, const std::string& source) {
+  geo::Pose T;
+  std::string cur = link;
+  const std::string root = model.getRoot()->name;
+  for (int depth = 0; cur != root; ++depth) {
+    if (depth > 64) fail(source, "joint chain of link '" + link + "' does not reach the root");
+    urdf::LinkConstSharedPtr l = model.getLink(cur);
+    if (!l || !l->parent_joint) fail(source, "link '" + cur + "' has no parent joint");
+    T = toPose(l->parent_joint->parent_to_joint_origin_transform) * T;
+    cur = l->parent_joint->parent_link_name;
+  }
+  return T;
+}
+
+std::optional<geo::Pose> optionalFrame(const urdf::ModelInterface& model, const std::string& link, const std::string& source) {
+  if (!model.getLink(link)) return std::nullopt;
+  return poseInBase(model, link, source);
+}
+
+double attr(const tinyxml2::XMLElement* e, const char* name, const std::string& source, std::optional<double> def = {}) {
+  const char* v = e->Attribute(name);
+  if (v == nullptr) {
+    if (def) return *def;
+    fail(source, std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") needs attribute '" + name + "'");
+  }
+  char* end = nullptr;
+  const double d = std::strtod(v, &end);
+  if (end == v || *end != '\0' || !std::isfinite(d))
+    fail(source, std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") attribute " + name + "='" + v +
+                     "' is not a finite number");
+  return d;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> vecAttr(const tinyxml2::XMLElement* e, const char* name, const std::string& source) {
+  const char* v = e->Attribute(name);
+  const std::string where = std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") attribute " + name;
+  if (v == nullptr) fail(source, where + " is missing");
+  std::istringstream in(v);
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) {
+    if (!(in >> out(i)) || !std::isfinite(out(i))) fail(source, where + "='" + v + "' needs " + std::to_string(N) + " finite numbers");
+  }
+  std::string rest;
+  if (in >> rest) fail(source, where + "='" + v + "' has more than " + std::to_string(N) + " numbers");
+  return out;
+}
+
+std::string strAttr(const tinyxml2::XMLElement* e, const char* name, const std::string& source) {
+  const char* v = e->Attribute(name);
+  if (v == nullptr || *v == '\0')
+    fail(source, std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") needs attribute '" + name + "'");
+  return v;
+}
+
+}  // namespace
+
+// Captures what urdfdom logs through console_bridge, so its reason reaches our error.
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) text_ += (text_.empty() ? "" : "; ") + text;
+  }
+  std::string text_;
+};
+
+VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& source) {
+  CapturingHandler capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) fail(source, "not a valid URDF: " + (capture.text_.empty() ? std::string("urdfdom could not parse it") : capture.text_));
+  VehicleDescription v;
+  v.name = model->getName();
+  v.source = source;
+  urdf::LinkConstSharedPtr base = model->getRoot();
+  if (!base || base->name != "base_link") fail(source, "the root link must be 'base_link' (the CG frame)");
+  if (!base->inertial) fail(source, "base_link needs an <inertial> block");
+  const urdf::Inertial& in = *base->inertial;
+  const Vec3 io(in.origin.position.x, in.origin.position.y, in.origin.position.z);
+  if (io.norm() > 1e-9) fail(source, "base_link <inertial> origin must be 0 0 0: the body frame is at the CG");
+  if (std::abs(in.ixy) + std::abs(in.ixz) + std::abs(in.iyz) > 1e-12)
+    fail(source, "base_link inertia must be diagonal (principal axes along the body axes)");
+  v.body.mass_kg = in.mass;
+  v.body.inertia_diag = Vec3(in.ixx, in.iyy, in.izz);
+  for (const auto& c : base->collision_array) {
+    if (!c || !c->geometry) continue;
+    CollisionShape s;
+    s.origin = toPose(c->origin);
+    switch (c->geometry->type) {
+      case urdf::Geometry::BOX: {
+        const auto* b = static_cast<const urdf::Box*>(c->geometry.get());
+        s.type = ShapeType::kBox;
+        s.size = Vec3(b->dim.x, b->dim.y, b->dim.z);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto* cy = static_cast<const urdf::Cylinder*>(c->geometry.get());
+        s.type = ShapeType::kCylinderZ;
+        s.size = Vec3(cy->radius, cy->radius, cy->length);
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        const auto* sp = static_cast<const urdf::Sphere*>(c->geometry.get());
+        s.type = ShapeType::kSphere;
+        s.size = Vec3(sp->radius, sp->radius, sp->radius);
+        break;
+      }
+      default: fail(source, "base_link collision: only box, cylinder and sphere are supported");
+    }
+    if (!(s.size.allFinite() && s.size.minCoeff() > 0.0)) fail(source, "base_link collision shape needs positive size");
+    v.collision.push_back(s);
+  }
+  if (v.collision.empty()) fail(source, "base_link needs at least one <collision> shape (contact detection)");
+  v.docking_interface = optionalFrame(*model, "docking_interface", source);
+  v.camera = optionalFrame(*model, "camera", source);
+  v.marker_board = optionalFrame(*model, "marker_board", source);
+  v.usbl = optionalFrame(*model, "usbl", source);
+
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str()) != tinyxml2::XML_SUCCESS) fail(source, std::string("XML error: ") + doc.ErrorStr());
+  const tinyxml2::XMLElement* hyd = doc.RootElement()->FirstChildElement(kExtension);
+  if (hyd == nullptr) fail(source, std::string("missing <") + kExtension + "> block (docs/vehicles.md)");
+  v.fluid_density = attr(hyd, "fluid_density", source, 1026.0);
+  v.volume_m3 = attr(hyd, "volume", source);
+  v.body.cob_in_body = vecAttr<3>(hyd, "center_of_buoyancy", source);
+  v.body.weight_n = v.body.mass_kg * geo::kGravity;
+  v.body.buoyancy_n = v.fluid_density * geo::kGravity * v.volume_m3;
+
+  const tinyxml2::XMLElement* am = hyd->FirstChildElement("added_mass");
+  if (am == nullptr) fail(source, "missing <added_mass>");
+  v.body.added_mass = control::Mat6::Zero();
+  v.body.added_mass.diagonal() = vecAttr<6>(am, "diag", source);
+  for (const auto* c = am->FirstChildElement("coupling"); c != nullptr; c = c->NextSiblingElement("coupling")) {
+    const int i = static_cast<int>(attr(c, "i", source)), j = static_cast<int>(attr(c, "j", source));
+    if (i < 0 || i > 5 || j < 0 || j > 5 || i == j) fail(source, "<coupling> (line " + std::to_string(c->GetLineNum()) + ") needs 0 <= i != j <= 5");
+    v.body.added_mass(i, j) = v.body.added_mass(j, i) = attr(c, "value", source);
+  }
+  const auto* ld = hyd->FirstChildElement("linear_damping");
+  const auto* qd = hyd->FirstChildElement("quadratic_damping");
+  if (ld == nullptr || qd == nullptr) fail(source, "needs <linear_damping> and <quadratic_damping>");
+  v.body.linear_damping = vecAttr<6>(ld, "diag", source);
+  v.body.quadratic_damping = vecAttr<6>(qd, "diag", source);
+
+  auto linkPose = [&](const tinyxml2::XMLElement* e) {
+    const std::string link = strAttr(e, "link", source);
+    if (!model->getLink(link)) fail(source, std::string("<") + e->Name() + "> names link '" + link + "' which the URDF does not have");
+    return std::make_pair(link, poseInBase(*model, link, source));
+  };
+  for (const auto* t = hyd->FirstChildElement("thruster"); t != nullptr; t = t->NextSiblingElement("thruster")) {
+    ThrusterDesc d;
+    const auto [link, pose] = linkPose(t);
+    d.link = link;
+    d.position = pose.position;
+    d.axis = pose.orientation * Vec3::UnitX();
+    d.min_thrust_n = attr(t, "min", source);
+    d.max_thrust_n = attr(t, "max", source);
+    d.time_constant_s = attr(t, "time_constant", source, 0.05);
+    if (!(d.min_thrust_n <= 0.0 && d.max_thrust_n > 0.0 && d.time_constant_s > 0.0))
+      fail(source, "thruster '" + link + "' needs min <= 0 < max and time_constant > 0");
+    v.thrusters.push_back(d);
+  }
+  for (const auto* f = hyd->FirstChildElement("fin"); f != nullptr; f = f->NextSiblingElement("fin")) {
+    FinDesc d;
+    const auto [link, pose] = linkPose(f);
+    d.link = link;
+    d.position = pose.position;
+    const std::string type = strAttr(f, "type", source);
+    if (type == "rudder") d.type = FinType::kRudder;
+    else if (type == "elevator") d.type = FinType::kElevator;
+    else fail(source, "fin '" + link + "' type='" + type + "': expected rudder or elevator");
+    d.area_m2 = attr(f, "area", source);
+    d.lift_slope_per_rad = attr(f, "lift_slope", source);
+    d.stall_rad = geo::degToRad(attr(f, "stall_deg", source));
+    d.max_deflection_rad = geo::degToRad(attr(f, "max_deflection_deg", source));
+    d.time_constant_s = attr(f, "time_constant", source, 0.1);
+    if (!(d.area_m2 > 0.0 && d.lift_slope_per_rad > 0.0 && d.stall_rad > 0.0 && d.max_deflection_rad > 0.0 && d.time_constant_s > 0.0))
+      fail(source, "fin '" + link + "' needs positive area, lift_slope, stall_deg, max_deflection_deg, time_constant");
+    v.fins.push_back(d);
+  }
+  if (const auto* p = hyd->FirstChildElement("propeller")) {
+    PropellerDesc d;
+    const auto [link, pose] = linkPose(p);
+    d.link = link;
+    d.position = pose.position;
+    d.min_thrust_n = attr(p, "min", source);
+    d.max_thrust_n = attr(p, "max", source);
+    d.time_constant_s = attr(p, "time_constant", source, 0.3);
+    d.torque_per_thrust_m = attr(p, "torque_per_thrust", source, 0.0);
+    if (!(d.min_thrust_n <= 0.0 && d.max_thrust_n > 0.0 && d.time_constant_s > 0.0))
+      fail(source, "propeller needs min <= 0 < max and time_constant > 0");
+    v.propeller = d;
+  }
+  if (!(v.volume_m3 > 0.0)) fail(source, "volume must be > 0");
+  if (Status s = v.body.validate(source); !s) throw UrdfError(s.message());
+  return v;
+}
+
+VehicleDescription loadVehicleUrdf(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw UrdfError(file + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseVehicleUrdf(ss.str(), file);
+}
+
+}  // namespace mobidock::sim

@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: Apache-2.0
+// Closed-loop trials: every scenario docks with the default guidance, determinism, outputs.
+#include "mobidock/sim/trial.hpp"
+#include "mobidock/sim/trial_output.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace mobidock::sim {
+namespace {
+
+const std::string kScenarios = std::string(MOBIDOCK_SOURCE_DIR) + "/sim/scenarios/";
+
+class ScenarioDocks : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
+  Scenario s = loadScenario(kScenarios + GetParam() + ".yaml");
+  s.duration_s = 600.0;  // shortened
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  EXPECT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_LE(r.terminal_error_m, s.success.max_distance_m);
+  EXPECT_LT(r.contact_speed_mps, s.max_contact_speed_mps);
+  EXPECT_EQ(r.guidance_faults, 0);
+  EXPECT_GT(r.measurements.delivered[static_cast<int>(estimation::MeasurementKind::kUsblRelative)], 10u);
+  EXPECT_GT(r.measurements.delivered[static_cast<int>(estimation::MeasurementKind::kMarker)], 10u) << "markers seen at close range";
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, ScenarioDocks,
+                         ::testing::Values("constant_velocity", "varying_speed", "curved", "lateral_current", "stationary"),
+                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
+
+TEST(Trial, SameSeedSameResultBitForBit) {
+  Scenario s = loadScenario(kScenarios + "varying_speed.yaml");
+  s.duration_s = 120.0;
+  auto run = [&](std::uint64_t seed) {
+    TrialOptions o;
+    o.seed = seed;
+    Trial t(s, o);
+    std::vector<double> trace;
+    t.run([&](const TrialSample& x) {
+      trace.push_back(x.ds.pose.position.x());
+      trace.push_back(x.tauv.twist.linear.x());
+      trace.push_back(x.error.position_m);
+    });
+    return trace;
+  };
+  const auto a = run(7), b = run(7), c = run(8);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
+  EXPECT_NE(a, c) << "a different seed changes the speed profile";
+}
+
+TEST(Trial, MpcCloseRangeDocksTooOnTheBaseline) {
+  Scenario s = loadScenario(kScenarios + "constant_velocity.yaml");
+  s.duration_s = 600.0;
+  TrialOptions o;
+  o.close_range = guidance::LawType::kMpc;
+  Trial t(s, o);
+  const TrialResult& r = t.run();
+  EXPECT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_EQ(r.guidance, "mpc");
+}
+
+TEST(Trial, TimeoutWhenTooShort) {
+  Scenario s = loadScenario(kScenarios + "constant_velocity.yaml");
+  s.duration_s = 10.0;
+  Trial t(s, TrialOptions{});
+  EXPECT_EQ(t.run().outcome, Outcome::kTimeout);
+  EXPECT_NEAR(t.result().sim_time_s, 10.0, 1e-9);
+}
+
+TEST(Trial, SummaryHasTheDocumentedKeys) {
+  Scenario s = loadScenario(kScenarios + "stationary.yaml");
+  s.duration_s = 5.0;
+  Trial t(s, TrialOptions{});
+  const std::string j = summaryJson(t.run(), 0.5).dump();
+  for (const char* k : {"scenario", "guidance", "seed", "outcome", "terminal_error_m", "time_to_dock_s", "contact_speed_mps", "sim_time_s",
+                        "wall_s", "realtime_factor", "odometry"}) {
+    EXPECT_NE(j.find(std::string("\"") + k + "\""), std::string::npos) << k;
+  }
+  EXPECT_NE(j.find("\"odometry\": \"truth\""), std::string::npos);
+}
+
+TEST(Trial, BadDataDirIsAClearError) {
+  const Scenario s = loadScenario(kScenarios + "stationary.yaml");
+  TrialOptions o;
+  o.data_dir = "/nonexistent";
+  try {
+    Trial t(s, o);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/urdf/ds.urdf"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mobidock::sim

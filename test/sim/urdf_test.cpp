@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/urdf_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace mobidock::sim {
+namespace {
+
+const std::string kUrdf = std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/";
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string errorOf(const std::string& xml) {
+  try {
+    parseVehicleUrdf(xml, "edited.urdf");
+  } catch (const UrdfError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted";
+  return "";
+}
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+TEST(Urdf, DsHasEightThrustersWithUnitAxesAndItsFrames) {
+  const VehicleDescription v = loadVehicleUrdf(kUrdf + "ds.urdf");
+  ASSERT_EQ(v.thrusters.size(), 8u);
+  for (const auto& t : v.thrusters) EXPECT_NEAR(t.axis.norm(), 1.0, 1e-9);
+  EXPECT_TRUE(v.thrusters[0].axis.isApprox(Vec3(1, 1, 0).normalized(), 1e-6));
+  EXPECT_TRUE(v.thrusters[4].axis.isApprox(Vec3::UnitZ(), 1e-6));
+  ASSERT_TRUE(v.docking_interface && v.camera && v.usbl);
+  EXPECT_NEAR(v.docking_interface->position.z(), -0.40, 1e-12);
+  EXPECT_TRUE((v.camera->orientation * Vec3::UnitZ()).isApprox(-Vec3::UnitZ(), 1e-6)) << "camera looks down";
+  EXPECT_NEAR(v.body.buoyancy_n, v.body.weight_n, 0.01 * v.body.weight_n);
+}
+
+TEST(Urdf, TauvCarriesPresteroCoefficients) {
+  const VehicleDescription v = loadVehicleUrdf(kUrdf + "tauv.urdf");
+  EXPECT_DOUBLE_EQ(v.body.mass_kg, 30.48);
+  EXPECT_DOUBLE_EQ(v.body.added_mass(1, 1), 35.5);
+  EXPECT_DOUBLE_EQ(v.body.added_mass(1, 5), -1.93);
+  EXPECT_DOUBLE_EQ(v.body.added_mass(5, 1), -1.93);
+  EXPECT_DOUBLE_EQ(v.body.quadratic_damping(0), 1.62);
+  ASSERT_EQ(v.fins.size(), 2u);
+  ASSERT_TRUE(v.propeller.has_value());
+  ASSERT_TRUE(v.marker_board && v.docking_interface && v.usbl);
+}
+
+TEST(Urdf, ErrorsNameWhatIsWrong) {
+  const std::string ds = slurp(kUrdf + "ds.urdf");
+  EXPECT_NE(errorOf("<robot").find("not a valid URDF"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(ds, "<added_mass diag=\"141.2 158.1 414.7 33.3 23.8 39.1\"/>", "<added_mass diag=\"141.2 x\"/>")).find("added_mass"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(ds, "<thruster link=\"thruster_3\"", "<thruster link=\"thruster_33\"")).find("thruster_33"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(ds, "volume=\"0.29239766\"", "volume=\"nan\"")).find("volume"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(ds, "<inertial>\n      <origin xyz=\"0 0 0\"", "<inertial>\n      <origin xyz=\"0.1 0 0\"")).find("CG"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(replaced(ds, "<mobidock:hydrodynamics", "<mobidock:other"), "</mobidock:hydrodynamics>", "</mobidock:other>")).find("hydrodynamics"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(ds, "<linear_damping diag=\"182.2 0 438.9 0 84.0 0\"/>", "<linear_damping diag=\"-182.2 0 438.9 0 84.0 0\"/>"))
+                .find("damping"),
+            std::string::npos);
+}
+
+TEST(Urdf, UrdfdomReasonIsInTheError) {
+  const std::string ds = slurp(kUrdf + "ds.urdf");
+  const std::string e = errorOf(replaced(ds, "<child link=\"thruster_3\"/>", "<child link=\"thruster_9\"/>"));
+  EXPECT_NE(e.find("thruster_9"), std::string::npos) << e;
+}
+
+TEST(Urdf, MissingFileIsReported) {
+  EXPECT_THROW(loadVehicleUrdf("/nonexistent/ds.urdf"), UrdfError);
+}
+
+}  // namespace
+}  // namespace mobidock::sim

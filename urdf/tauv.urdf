@@ -1,0 +1,85 @@
+<?xml version="1.0"?>
+<!-- SPDX-License-Identifier: Apache-2.0
+     Target AUV (TAUV): a torpedo-shaped survey AUV, the REMUS 100 of
+     T. Prestero, "Verification of a six-degree of freedom simulation model for the REMUS
+     autonomous underwater vehicle", MIT/WHOI S.M. thesis, 2001 (Table 1.1 of
+     shared/reference/vehicle_models.md, second-hand transcriptions [S]).
+     Frames: body x forward, y left, z up (REP-103); origin at the centre of gravity.
+     Coefficients from the NED/FRD source keep their values in FLU for the diagonal and the
+     (v,r), (w,q) couplings. Which numbers are Prestero's and which are ours: docs/vehicles.md. -->
+<robot name="tauv" xmlns:mobidock="https://mobidock.invalid/urdf">
+  <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <!-- Prestero: m = 30.48 kg, Ixx 0.177, Iyy = Izz 3.45 kg m^2 -->
+      <mass value="30.48"/>
+      <inertia ixx="0.177" ixy="0" ixz="0" iyy="3.45" iyz="0" izz="3.45"/>
+    </inertial>
+    <visual>
+      <origin xyz="-0.054 0 0" rpy="0 1.5707963 0"/>
+      <geometry><cylinder radius="0.0955" length="1.33"/></geometry>
+    </visual>
+    <collision>
+      <!-- Myring hull as a cylinder: L 1.33 m, d 0.191 m; CB (origin x) 0.611 m aft of the nose -->
+      <origin xyz="-0.054 0 0" rpy="0 1.5707963 0"/>
+      <geometry><cylinder radius="0.0955" length="1.33"/></geometry>
+    </collision>
+  </link>
+
+  <link name="docking_interface"/>
+  <joint name="docking_interface_joint" type="fixed">
+    <parent link="base_link"/><child link="docking_interface"/>
+    <origin xyz="0 0 0.0955" rpy="0 0 0"/>
+  </joint>
+  <link name="marker_board"/>
+  <joint name="marker_board_joint" type="fixed">
+    <parent link="base_link"/><child link="marker_board"/>
+    <origin xyz="0.15 0 0.0955" rpy="0 0 0"/>
+  </joint>
+  <link name="usbl"/>
+  <joint name="usbl_joint" type="fixed">
+    <parent link="base_link"/><child link="usbl"/>
+    <origin xyz="0.45 0 0.09" rpy="0 0 0"/>
+  </joint>
+  <link name="propeller"/>
+  <joint name="propeller_joint" type="fixed">
+    <parent link="base_link"/><child link="propeller"/>
+    <origin xyz="-0.72 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="rudder"/>
+  <joint name="rudder_joint" type="fixed">
+    <!-- Prestero x_fin = -0.638 m from the CB -->
+    <parent link="base_link"/><child link="rudder"/>
+    <origin xyz="-0.638 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="elevator"/>
+  <joint name="elevator_joint" type="fixed">
+    <parent link="base_link"/><child link="elevator"/>
+    <origin xyz="-0.638 0 0" rpy="0 0 0"/>
+  </joint>
+
+  <!-- volume: trimmed to neutral (B = W). Prestero's vehicle is 7 N buoyant (W 299, B 306 N),
+       which it holds down only with fin lift at speed; the docking scenarios include a TAUV
+       at rest, so we trim it (ours). CB 19.6 mm above the CG (Prestero). -->
+  <mobidock:hydrodynamics fluid_density="1026" volume="0.029707602" center_of_buoyancy="0 0 0.0196">
+    <!-- -[X_u', Y_v', Z_w', K_p', M_q', N_r'] = 0.930, 35.5, 35.5, 0.0704, 4.88, 4.88 (Prestero) -->
+    <added_mass diag="0.930 35.5 35.5 0.0704 4.88 4.88">
+      <coupling i="1" j="5" value="-1.93"/> <!-- -Y_r' = -N_v' (Prestero +1.93) -->
+      <coupling i="2" j="4" value="1.93"/>  <!-- -Z_q' = -M_w' (Prestero -1.93) -->
+    </added_mass>
+    <!-- linear: ours, Fossen-style (T_surge = T_sway = 20 s, zeta_roll 0.3, zeta_pitch 0.8,
+         T_yaw = 1 s on the Prestero masses); not identified -->
+    <linear_damping diag="1.6 3.3 3.3 0.72 11.2 8.33"/>
+    <!-- quadratic: X_u|u| 1.62 (Prestero); cross-flow Y_v|v| = Z_w|w| = 131 and
+         M_q|q| = N_r|r| = 9.4, the axisymmetric values behind Prestero's printed
+         1310 / 94 / 188 (vehicle_models.md note (a)); K_p|p| 0.130 (Prestero) -->
+    <quadratic_damping diag="1.62 131 131 0.130 9.4 9.4"/>
+    <!-- Two fins per pair, S_fin 0.00665 m^2 each, c_L_alpha 3.12, delta_max 13.6 deg,
+         effective stall ~12 deg (Prestero); actuator lag 0.1 s (Fossen's T_delta) -->
+    <fin link="rudder" type="rudder" area="0.0133" lift_slope="3.12" stall_deg="12" max_deflection_deg="13.6" time_constant="0.1"/>
+    <fin link="elevator" type="elevator" area="0.0133" lift_slope="3.12" stall_deg="12" max_deflection_deg="13.6" time_constant="0.1"/>
+    <!-- Prestero: X_prop 3.86 N with K_prop -0.543 N m at 1500 rpm: -0.14 N m per N.
+         Thrust limits and lag are ours. -->
+    <propeller link="propeller" min="-5" max="10" time_constant="0.5" torque_per_thrust="-0.14"/>
+  </mobidock:hydrodynamics>
+</robot>
