@@ -71,10 +71,16 @@ if(MOBIDOCK_BUILD_SIM)
 endif()
 
 # ---- ROS nodes, only when catkin is found -------------------------------------
+# catkin_package() must run from this file (it reads package.xml beside it).
+set(MOBIDOCK_HAVE_ROS OFF)
 if(MOBIDOCK_WITH_ROS)
   find_package(catkin QUIET COMPONENTS roscpp)
   if(catkin_FOUND)
-    add_subdirectory(ros)
+    set(MOBIDOCK_HAVE_ROS ON)
+    catkin_package(INCLUDE_DIRS include CATKIN_DEPENDS roscpp)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt)
+      add_subdirectory(ros)
+    endif()
   else()
     message(STATUS "mobidock: catkin not found, ROS nodes are not built")
   endif()

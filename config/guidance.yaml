@@ -8,7 +8,7 @@ attitude: {kp: 0.64, kd: 1.6, feedforward: 1.0, max_angular_acc: 0.5}
 metric: {attitude_length_m: 0.5, velocity_time_s: 1.0}
 zem: {navigation_constant: 3.0, closing_speed: 0.3, closing_gain: 0.5, brake_acc: 0.02, max_acc: 0.3}
 pid: {navigation_constant: 1.0, kp: 0.16, ki: 0.008, kd: 0.8, integral_limit: 2.0, max_acc: 0.3}
-mpc: {horizon: 20, dt: 0.1, w_dist: 1.0, w_vrel: 1.0, w_input: 0.1, max_acc: 0.3, max_evaluations: 200, algorithm: slsqp}
+mpc: {horizon: 20, dt: 0.1, w_dist: 1.0, w_vrel: 1.0, w_input: 0.1, max_acc: 0.3, max_evaluations: 200, algorithm: lbfgs, split_axes: true}
 waypoints:
   - {name: approach, offset_from_dock: {x: -1.5, y: 0.0, z: 4.0}, threshold_m: 3.0, law: zem}
   - {name: above_interface, offset_from_dock: {x: 0.0, y: 0.0, z: 2.0}, threshold_m: 1.0, law: pid}

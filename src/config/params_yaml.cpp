@@ -51,9 +51,12 @@ void readMpc(const MapReader& m, guidance::MpcParams& p) {
   m.read("max_acc", p.max_acc);
   m.read("max_evaluations", p.max_evaluations);
   m.read("ftol_rel", p.ftol_rel);
+  m.read("split_axes", p.split_axes);
   std::string alg;
   m.read("algorithm", alg);
-  if (alg.empty() || alg == "slsqp") p.algorithm = guidance::MpcAlgorithm::kSlsqp;
+  if (alg.empty()) {
+    // keep the default
+  } else if (alg == "slsqp") p.algorithm = guidance::MpcAlgorithm::kSlsqp;
   else if (alg == "lbfgs") p.algorithm = guidance::MpcAlgorithm::kLbfgs;
   else if (alg == "ccsaq") p.algorithm = guidance::MpcAlgorithm::kCcsaq;
   else if (alg == "mma") p.algorithm = guidance::MpcAlgorithm::kMma;

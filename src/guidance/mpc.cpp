@@ -35,59 +35,64 @@ Status MpcParams::validate() const {
   return Status::ok();
 }
 
-double mpcCost(const MpcParams& prm, const MpcProblem& pb, const double* u, double* grad) noexcept {
+double mpcAxisCost(const MpcParams& prm, const MpcProblem& pb, int a, const double* u, int stride, double* grad) noexcept {
   const int H = prm.horizon;
   const double dt = prm.dt;
   // Forward pass: errors e_k (position) and ev_k (velocity), k = 1..H, kept for the gradient.
-  std::array<Vec3, MpcParams::kMaxHorizon + 1> e, ev;
-  Vec3 p = pb.p0, v = pb.v0;
+  std::array<double, MpcParams::kMaxHorizon + 1> e, ev;
+  double p = pb.p0(a), v = pb.v0(a);
   double J = 0.0;
   for (int k = 0; k < H; ++k) {
-    const Vec3 uk(u[3 * k], u[3 * k + 1], u[3 * k + 2]);
+    const double uk = u[k * stride];
     p += v * dt + 0.5 * uk * dt * dt;
     v += uk * dt;
     const double t = (k + 1) * dt;
-    const Vec3 r = pb.r0 + pb.rv0 * t + 0.5 * pb.ra0 * t * t;
-    const Vec3 rv = pb.rv0 + pb.ra0 * t;
-    e[k + 1] = p - r;
-    ev[k + 1] = v - rv;
-    J += prm.w_dist * e[k + 1].squaredNorm() + prm.w_vrel * ev[k + 1].squaredNorm() + prm.w_input * uk.squaredNorm();
+    e[k + 1] = p - (pb.r0(a) + pb.rv0(a) * t + 0.5 * pb.ra0(a) * t * t);
+    ev[k + 1] = v - (pb.rv0(a) + pb.ra0(a) * t);
+    J += prm.w_dist * e[k + 1] * e[k + 1] + prm.w_vrel * ev[k + 1] * ev[k + 1] + prm.w_input * uk * uk;
   }
   if (grad != nullptr) {
     // dp_k/du_j = ((k-j-1) + 1/2) dt^2, dv_k/du_j = dt for k > j. With S1_j = sum_{k>j} e_k,
     // S2_j = sum_{k>j} (k-j-1) e_k and SV_j = sum_{k>j} ev_k, going backwards:
     // S2_{j-1} = S2_j + S1_j, S1_{j-1} = S1_j + e_j, SV_{j-1} = SV_j + ev_j.
-    Vec3 S1 = Vec3::Zero(), S2 = Vec3::Zero(), SV = Vec3::Zero();
+    double S1 = 0.0, S2 = 0.0, SV = 0.0;
     for (int j = H - 1; j >= 0; --j) {
       S2 += S1;
       S1 += e[j + 1];
       SV += ev[j + 1];
-      // After the updates S1 = sum_{k>j} e_k, S2 = sum_{k>j} (k-j-1) e_k.
-      const Vec3 uj(u[3 * j], u[3 * j + 1], u[3 * j + 2]);
-      const Vec3 g = 2.0 * prm.w_dist * dt * dt * (S2 + 0.5 * S1) + 2.0 * prm.w_vrel * dt * SV + 2.0 * prm.w_input * uj;
-      grad[3 * j] = g.x();
-      grad[3 * j + 1] = g.y();
-      grad[3 * j + 2] = g.z();
+      grad[j * stride] = 2.0 * prm.w_dist * dt * dt * (S2 + 0.5 * S1) + 2.0 * prm.w_vrel * dt * SV + 2.0 * prm.w_input * u[j * stride];
     }
   }
+  return J;
+}
+
+double mpcCost(const MpcParams& prm, const MpcProblem& pb, const double* u, double* grad) noexcept {
+  double J = 0.0;
+  for (int a = 0; a < 3; ++a) J += mpcAxisCost(prm, pb, a, u + a, 3, grad == nullptr ? nullptr : grad + a);
   return J;
 }
 
 struct MpcLaw::Callback {
   const MpcParams* params = nullptr;
   MpcProblem problem;
+  int axis = -1;  // -1: the whole 3H problem
   int evaluations = 0;
   static double eval(unsigned /*n*/, const double* x, double* grad, void* data) {
     auto* self = static_cast<Callback*>(data);
     ++self->evaluations;
-    return mpcCost(*self->params, self->problem, x, grad);
+    if (self->axis < 0) return mpcCost(*self->params, self->problem, x, grad);
+    return mpcAxisCost(*self->params, self->problem, self->axis, x, 1, grad);
   }
 };
 
-MpcLaw::MpcLaw() : cb_(std::make_unique<Callback>()) {}
+MpcLaw::MpcLaw() {
+  for (auto& c : cb_) c = std::make_unique<Callback>();
+}
 
 MpcLaw::~MpcLaw() {
-  if (opt_ != nullptr) nlopt_destroy(static_cast<nlopt_opt>(opt_));
+  for (void* o : opt_) {
+    if (o != nullptr) nlopt_destroy(static_cast<nlopt_opt>(o));
+  }
 }
 
 Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
@@ -100,21 +105,35 @@ Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
     case MpcAlgorithm::kCcsaq: alg = NLOPT_LD_CCSAQ; break;
     case MpcAlgorithm::kMma: alg = NLOPT_LD_MMA; break;
   }
-  const unsigned n = static_cast<unsigned>(3 * p.horizon);
-  nlopt_opt opt = nlopt_create(alg, n);
-  if (opt == nullptr) return Status::invalid("mpc: nlopt_create failed for " + std::string(toString(p.algorithm)));
-  cb_->params = &p_;
-  bool ok = nlopt_set_min_objective(opt, &Callback::eval, cb_.get()) == NLOPT_SUCCESS &&
-            nlopt_set_lower_bounds1(opt, -p.max_acc) == NLOPT_SUCCESS &&
-            nlopt_set_upper_bounds1(opt, p.max_acc) == NLOPT_SUCCESS &&
-            nlopt_set_maxeval(opt, p.max_evaluations) == NLOPT_SUCCESS &&
-            nlopt_set_ftol_rel(opt, p.ftol_rel) == NLOPT_SUCCESS;
-  if (!ok) {
-    nlopt_destroy(opt);
-    return Status::invalid("mpc: NLopt rejected the solver settings");
+  auto destroyAll = [this] {
+    for (void*& o : opt_) {
+      if (o != nullptr) nlopt_destroy(static_cast<nlopt_opt>(o));
+      o = nullptr;
+    }
+    last_status_ = StepStatus::kNotConfigured;
+  };
+  destroyAll();
+  const int problems = p.split_axes ? 3 : 1;
+  const unsigned n = static_cast<unsigned>(p.split_axes ? p.horizon : 3 * p.horizon);
+  for (int i = 0; i < problems; ++i) {
+    nlopt_opt opt = nlopt_create(alg, n);
+    if (opt == nullptr) {
+      destroyAll();
+      return Status::invalid("mpc: nlopt_create failed for " + std::string(toString(p.algorithm)));
+    }
+    opt_[i] = opt;
+    cb_[i]->params = &p_;
+    cb_[i]->axis = p.split_axes ? i : -1;
+    const bool ok = nlopt_set_min_objective(opt, &Callback::eval, cb_[i].get()) == NLOPT_SUCCESS &&
+                    nlopt_set_lower_bounds1(opt, -p.max_acc) == NLOPT_SUCCESS &&
+                    nlopt_set_upper_bounds1(opt, p.max_acc) == NLOPT_SUCCESS &&
+                    nlopt_set_maxeval(opt, p.max_evaluations) == NLOPT_SUCCESS &&
+                    nlopt_set_ftol_rel(opt, p.ftol_rel) == NLOPT_SUCCESS;
+    if (!ok) {
+      destroyAll();
+      return Status::invalid("mpc: NLopt rejected the solver settings");
+    }
   }
-  if (opt_ != nullptr) nlopt_destroy(static_cast<nlopt_opt>(opt_));
-  opt_ = opt;
   p_ = p;
   att_ = a;
   reset();
@@ -128,7 +147,7 @@ void MpcLaw::reset() noexcept {
 }
 
 Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
-  if (opt_ == nullptr) {
+  if (opt_[0] == nullptr) {
     last_status_ = StepStatus::kNotConfigured;
     return Vec3::Zero();
   }
@@ -143,21 +162,41 @@ Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
   for (int i = 0; i < n; ++i) x_[i] = std::clamp(x_[i], -p_.max_acc, p_.max_acc);
   const std::array<double, 3 * MpcParams::kMaxHorizon> warm = x_;
 
-  cb_->problem = problem;
-  cb_->evaluations = 0;
   double cost = 0.0;
-  const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_), x_.data(), &cost);
-  last_evaluations_ = cb_->evaluations;
+  bool failed = false, budget = false;
+  last_evaluations_ = 0;
+  if (!p_.split_axes) {
+    cb_[0]->problem = problem;
+    cb_[0]->evaluations = 0;
+    const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_[0]), x_.data(), &cost);
+    last_evaluations_ = cb_[0]->evaluations;
+    failed = res < 0;
+    budget = res == NLOPT_MAXEVAL_REACHED;
+  } else {
+    const int H = p_.horizon;
+    for (int a = 0; a < 3; ++a) {
+      for (int k = 0; k < H; ++k) axis_x_[k] = x_[3 * k + a];
+      cb_[a]->problem = problem;
+      cb_[a]->evaluations = 0;
+      double c = 0.0;
+      const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_[a]), axis_x_.data(), &c);
+      last_evaluations_ += cb_[a]->evaluations;
+      failed = failed || res < 0;
+      budget = budget || res == NLOPT_MAXEVAL_REACHED;
+      cost += c;
+      for (int k = 0; k < H; ++k) x_[3 * k + a] = axis_x_[k];
+    }
+  }
 
   bool finite = std::isfinite(cost);
   for (int i = 0; i < n && finite; ++i) finite = std::isfinite(x_[i]);
-  if (res < 0 || !finite) {
+  if (failed || !finite) {
     x_ = warm;  // last good plan, already within bounds
     last_cost_ = mpcCost(p_, problem, x_.data(), nullptr);
     last_status_ = StepStatus::kSolverFailed;
   } else {
     last_cost_ = cost;
-    last_status_ = res == NLOPT_MAXEVAL_REACHED ? StepStatus::kSolverBudgetExhausted : StepStatus::kOk;
+    last_status_ = budget ? StepStatus::kSolverBudgetExhausted : StepStatus::kOk;
   }
   for (int i = 0; i < n; ++i) x_[i] = std::clamp(x_[i], -p_.max_acc, p_.max_acc);
   std::copy(x_.begin(), x_.begin() + n, plan_.begin());

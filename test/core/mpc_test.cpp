@@ -68,6 +68,27 @@ TEST(Mpc, SolutionRespectsBoundsAndBeatsTheWarmStart) {
   }
 }
 
+TEST(Mpc, SplitAxesReachTheSameOptimumAsTheJointProblem) {
+  MpcParams joint;
+  joint.split_axes = false;
+  joint.max_evaluations = 2000;
+  joint.ftol_rel = 1e-14;
+  MpcParams split = joint;
+  split.split_axes = true;
+  MpcLaw a, b;
+  ASSERT_TRUE(a.configure(joint, AttitudeParams{}));
+  ASSERT_TRUE(b.configure(split, AttitudeParams{}));
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 10; ++trial) {
+    const MpcProblem pb = randomProblem(rng);
+    a.reset();
+    b.reset();
+    const Vec3 ua = a.solve(pb), ub = b.solve(pb);
+    EXPECT_NEAR(a.lastCost(), b.lastCost(), 1e-6 * std::max(1.0, a.lastCost()));
+    EXPECT_LT((ua - ub).norm(), 1e-3);
+  }
+}
+
 TEST(Mpc, BudgetExhaustionReturnsABoundedCommandAndSaysSo) {
   MpcParams p;
   p.max_evaluations = 2;

@@ -17,6 +17,11 @@
 /// checked against finite differences in the tests. Warm start: the previous solution
 /// shifted by one step. The first command u_0 is applied.
 ///
+/// Separability: with the same weights on every axis and per-axis bounds, J is the sum of
+/// three independent per-axis costs, so `split_axes` (default) solves three H-variable
+/// problems instead of one 3H-variable problem. The optimum is identical (tested); SLSQP's
+/// per-iteration work is O(n^3), so this is much faster (measured: docs/guidance.md).
+///
 /// Budget and failure: NLopt stops at max_evaluations at the latest (no clock is read). If it
 /// returns a failure code or a non-finite iterate, the step falls back to the warm start
 /// (the last good plan, shifted), clipped to the bounds, and reports kSolverFailed.
@@ -47,7 +52,10 @@ struct MpcParams {
   double max_acc = 0.3;          ///< [m/s^2] per-axis bound
   int max_evaluations = 200;     ///< NLopt objective evaluations per solve
   double ftol_rel = 1e-10;       ///< NLopt relative cost tolerance
-  MpcAlgorithm algorithm = MpcAlgorithm::kSlsqp;
+  /// L-BFGS by default: on the benchmark sequence it reaches SLSQP's optimum (relative 1e-7,
+  /// bounds active in 36 of 300 instances) 25x faster; SLSQP (the paper's) stays selectable.
+  MpcAlgorithm algorithm = MpcAlgorithm::kLbfgs;
+  bool split_axes = true;        ///< solve the three separable axis problems independently
 
   Status validate() const;
 };
@@ -61,6 +69,11 @@ struct MpcProblem {
 /// Cost of `u` (3*H values, u[3k + axis]) for `problem`; fills `grad` (3*H) if not null.
 /// Real-time safe.
 double mpcCost(const MpcParams& params, const MpcProblem& problem, const double* u, double* grad) noexcept;
+
+/// The part of the cost that depends on one axis: u[k * stride] is that axis's input at
+/// step k, grad (if not null) gets the same stride. mpcCost is the sum over the three axes.
+double mpcAxisCost(const MpcParams& params, const MpcProblem& problem, int axis, const double* u, int stride,
+                   double* grad) noexcept;
 
 class MpcLaw {
  public:
@@ -91,8 +104,9 @@ class MpcLaw {
   struct Callback;
   MpcParams p_;
   AttitudeParams att_;
-  void* opt_ = nullptr;  // nlopt_opt, opaque here to keep nlopt.h out of the public header
-  std::unique_ptr<Callback> cb_;
+  std::array<void*, 3> opt_{};  // nlopt_opt handles (one, or one per axis), opaque to keep nlopt.h out
+  std::array<std::unique_ptr<Callback>, 3> cb_;
+  std::array<double, MpcParams::kMaxHorizon> axis_x_{};
   std::array<double, 3 * MpcParams::kMaxHorizon> plan_{};
   std::array<double, 3 * MpcParams::kMaxHorizon> x_{};
   bool have_plan_ = false;

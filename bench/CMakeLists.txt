@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: Apache-2.0
+# mobidock_bench: Google Benchmark, part of the ROS-free build. JSON output:
+#   mobidock_bench --benchmark_format=json --benchmark_out=bench.json
+add_executable(mobidock_bench bench_main.cpp)
+target_link_libraries(mobidock_bench PRIVATE mobidock::core benchmark::benchmark_main)
+if(MOBIDOCK_BUILD_SIM)
+  target_link_libraries(mobidock_bench PRIVATE mobidock::sim)
+  target_compile_definitions(mobidock_bench PRIVATE MOBIDOCK_BENCH_SIM=1)
+endif()
+target_compile_options(mobidock_bench PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_definitions(mobidock_bench PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Writes the MPC instances of the closed-loop sequence, with our solutions and times, for
+# bench/mpc_scipy_reference.py.
+add_executable(mobidock_mpc_instances mpc_instances.cpp)
+target_link_libraries(mobidock_mpc_instances PRIVATE mobidock::core nlohmann_json::nlohmann_json)
+target_compile_options(mobidock_mpc_instances PRIVATE ${MOBIDOCK_WARNINGS})

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: Apache-2.0
+// mobidock_bench: speed of the real-time steps and of whole trials.
+#include "mpc_sequence.hpp"
+
+#include "mobidock/control/ds_controller.hpp"
+#include "mobidock/guidance/wayline_guidance.hpp"
+
+#ifdef MOBIDOCK_BENCH_SIM
+#include "mobidock/sim/body.hpp"
+#include "mobidock/sim/contact.hpp"
+#include "mobidock/sim/trial.hpp"
+#include "mobidock/sim/urdf_loader.hpp"
+#endif
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace mobidock;
+using geo::Vec3;
+
+// One control step of the blended guidance (Algorithm 1 + ZEM + escort PID), with the DS
+// inside the first wayline's threshold so both laws of the blend are evaluated.
+void BM_GuidanceStep(benchmark::State& state) {
+  guidance::WaylineGuidance g;
+  if (!g.configure(guidance::GuidanceParams::paperDefault(Vec3(0, 0, 0.4955)))) state.SkipWithError("configure");
+  geo::KinematicState tauv, ds;
+  tauv.pose.position = Vec3(0, 0, -20);
+  tauv.twist.linear = Vec3(0.5, 0, 0);
+  ds.pose.position = Vec3(-1.0, 0.5, -15.0);
+  ds.twist.linear = Vec3(0.45, 0.02, -0.05);
+  int i = 0;
+  for (auto _ : state) {
+    ds.pose.position.x() = -1.0 + 1e-4 * (i++ & 1023);
+    const guidance::GuidanceOutput out = g.step(ds, tauv, 0.1);
+    benchmark::DoNotOptimize(out);
+  }
+  const guidance::GuidanceOutput check = g.step(ds, tauv, 0.1);
+  if (check.weight <= 0.0 || check.weight >= 1.0) state.SkipWithError("not blending: benchmark set-up is wrong");
+}
+BENCHMARK(BM_GuidanceStep);
+
+// One warm-started MPC solve in the closed-loop sequence (horizon = range arg, dt 0.1 s).
+void mpcBench(benchmark::State& state, guidance::MpcAlgorithm alg, bool split) {
+  guidance::MpcParams p;
+  p.horizon = static_cast<int>(state.range(0));
+  p.algorithm = alg;
+  p.split_axes = split;
+  guidance::MpcLaw law;
+  if (!law.configure(p, guidance::AttitudeParams{})) state.SkipWithError("configure");
+  // Pre-record the sequence's problems, then time solves of them in order with warm starts.
+  std::vector<guidance::MpcProblem> seq;
+  bench::runMpcSequence(law, 300, [&](const guidance::MpcProblem& pb, const Vec3&) { seq.push_back(pb); });
+  std::size_t k = 0;
+  long evals = 0;
+  law.reset();
+  for (auto _ : state) {
+    if (k == seq.size()) {
+      k = 0;
+      law.reset();
+    }
+    benchmark::DoNotOptimize(law.solve(seq[k++]));
+    evals += law.lastEvaluations();
+  }
+  state.counters["evals_per_solve"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kAvgIterations);
+}
+void BM_MpcSolve(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, true); }
+void BM_MpcSolveJointSlsqp(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, false); }
+void BM_MpcSolveLbfgs(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kLbfgs, true); }
+void BM_MpcSolveCcsaq(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kCcsaq, true); }
+BENCHMARK(BM_MpcSolve)->Arg(20)->Arg(10)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcSolveJointSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcSolveLbfgs)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcSolveCcsaq)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+#ifdef MOBIDOCK_BENCH_SIM
+const std::string kSource = MOBIDOCK_SOURCE_DIR;
+
+// Acceleration command -> wrench -> eight thrusts.
+void BM_DsControllerStep(benchmark::State& state) {
+  const sim::VehicleDescription v = sim::loadVehicleUrdf(kSource + "/urdf/ds.urdf");
+  control::DsController<8> c;
+  std::array<control::ThrusterAllocator<8>::Thruster, 8> t;
+  for (int i = 0; i < 8; ++i) t[i] = {v.thrusters[i].position, v.thrusters[i].axis, v.thrusters[i].min_thrust_n, v.thrusters[i].max_thrust_n};
+  if (!c.configure(v.body, t)) state.SkipWithError("configure");
+  geo::KinematicState ds;
+  ds.twist.linear = Vec3(0.5, 0.1, 0.0);
+  for (auto _ : state) benchmark::DoNotOptimize(c.thrusts(ds, ds.twist.linear, Vec3(0.1, 0.05, 0.02), Vec3(0.01, 0, 0.02)));
+}
+BENCHMARK(BM_DsControllerStep);
+
+// One physics step of both vehicles, contact detection included (hulls 0.2 m apart, so
+// Bullet's narrow phase runs).
+void BM_SimStep(benchmark::State& state) {
+  const sim::VehicleDescription dsd = sim::loadVehicleUrdf(kSource + "/urdf/ds.urdf");
+  const sim::VehicleDescription td = sim::loadVehicleUrdf(kSource + "/urdf/tauv.urdf");
+  sim::SimBody ds(dsd), tauv(td);
+  sim::ContactWorld contact(dsd, td);
+  sim::BodyState s;
+  s.position = Vec3(0, 0, -20);
+  s.nu(0) = 0.5;
+  tauv.setState(s);
+  s.position.z() += 0.0955 + 0.35 + 0.2;
+  ds.setState(s);
+  std::array<double, 8> f{10, -10, 10, -10, 5, 5, 5, 5};
+  ds.commandThrusters(f.data(), 8);
+  tauv.commandPropeller(1.2);
+  sim::CurrentField current;
+  double t = 0.0;
+  for (auto _ : state) {
+    const sim::ContactReport c = contact.update(ds.kinematics(), tauv.kinematics());
+    ds.step(t, 0.01, current, c.wrench_a_body);
+    tauv.step(t, 0.01, current, c.wrench_b_body);
+    t += 0.01;
+    if (t > 5.0) {  // keep the pair close together
+      t = 0.0;
+      tauv.setState(s);
+      s.position.z() -= 0.0;
+    }
+  }
+  benchmark::DoNotOptimize(ds.state());
+}
+BENCHMARK(BM_SimStep);
+
+// A whole trial; realtime_factor = simulated seconds per wall second.
+void trialBench(benchmark::State& state, const char* scenario, guidance::LawType law) {
+  const sim::Scenario sc = sim::loadScenario(kSource + "/sim/scenarios/" + scenario + ".yaml");
+  double sim_s = 0.0;
+  bool docked = true;
+  for (auto _ : state) {
+    sim::TrialOptions o;
+    o.close_range = law;
+    sim::Trial trial(sc, o);
+    const sim::TrialResult& r = trial.run();
+    sim_s += r.sim_time_s;
+    docked = docked && r.outcome == sim::Outcome::kDocked;
+  }
+  if (!docked) state.SkipWithError("trial did not dock");
+  state.counters["realtime_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+  state.counters["sim_s"] = benchmark::Counter(sim_s, benchmark::Counter::kAvgIterations);
+}
+void BM_TrialPid(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kPid); }
+void BM_TrialMpc(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kMpc); }
+BENCHMARK(BM_TrialPid)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrialMpc)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
+
+}  // namespace
