@@ -14,6 +14,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <optional>
+
 namespace {
 
 using namespace mobidock;
@@ -41,10 +43,10 @@ void BM_GuidanceStep(benchmark::State& state) {
 BENCHMARK(BM_GuidanceStep);
 
 // One warm-started MPC solve in the closed-loop sequence (horizon = range arg, dt 0.1 s).
-void mpcBench(benchmark::State& state, guidance::MpcAlgorithm alg, bool split) {
-  guidance::MpcParams p;
+void mpcBench(benchmark::State& state, std::optional<guidance::MpcAlgorithm> alg, bool split) {
+  guidance::MpcParams p;  // the library defaults unless an algorithm is named
   p.horizon = static_cast<int>(state.range(0));
-  p.algorithm = alg;
+  if (alg) p.algorithm = *alg;
   p.split_axes = split;
   guidance::MpcLaw law;
   if (!law.configure(p, guidance::AttitudeParams{})) state.SkipWithError("configure");
@@ -64,13 +66,14 @@ void mpcBench(benchmark::State& state, guidance::MpcAlgorithm alg, bool split) {
   }
   state.counters["evals_per_solve"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kAvgIterations);
 }
-void BM_MpcSolve(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, true); }
+// BM_MpcSolve: the default configuration (L-BFGS, split axes); the others for the record.
+void BM_MpcSolve(benchmark::State& s) { mpcBench(s, std::nullopt, true); }
+void BM_MpcSolveSlsqp(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, true); }
 void BM_MpcSolveJointSlsqp(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, false); }
-void BM_MpcSolveLbfgs(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kLbfgs, true); }
 void BM_MpcSolveCcsaq(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kCcsaq, true); }
 BENCHMARK(BM_MpcSolve)->Arg(20)->Arg(10)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcSolveSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveJointSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MpcSolveLbfgs)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveCcsaq)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 #ifdef MOBIDOCK_BENCH_SIM
