@@ -41,6 +41,7 @@ add_library(mobidock_core STATIC
   src/guidance/mpc.cpp
   src/guidance/wayline_guidance.cpp
   src/control/rigid_body_model.cpp
+  src/estimation/tauv_filter.cpp
 )
 add_library(mobidock::core ALIAS mobidock_core)
 set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)

@@ -28,7 +28,7 @@ Status SensorParams::validate() const {
   if (!(marker.max_range_m > 0.0 && marker.visibility_m > 0.0)) return Status::invalid("sensors.marker.max_range_m and visibility_m must be > 0");
   if (!(marker.half_fov_rad > 0.0 && marker.half_fov_rad < geo::kPi / 2)) return Status::invalid("sensors.marker.half_fov_deg must be in (0, 90)");
   const auto ch = channels();
-  const char* names[] = {"ds_nav", "usbl", "telemetry", "marker"};
+  const char* names[] = {"ds_nav", "usbl", "telemetry", "marker", "planned_course"};
   for (int i = 0; i < estimation::kMeasurementKinds; ++i) {
     if (Status s = ch[i].validate(std::string("sensors.") + names[i]); !s) return s;
   }
@@ -41,6 +41,7 @@ std::array<comms::ChannelParams, estimation::kMeasurementKinds> SensorParams::ch
   c[static_cast<int>(MeasurementKind::kUsblRelative)] = {usbl.latency_s, usbl.loss_probability};
   c[static_cast<int>(MeasurementKind::kTelemetry)] = {telemetry.latency_s, telemetry.loss_probability};
   c[static_cast<int>(MeasurementKind::kMarker)] = {marker.latency_s, 0.0};
+  c[static_cast<int>(MeasurementKind::kPlannedCourse)] = {0.0, 0.0};  // not a sensor
   return c;
 }
 

@@ -20,8 +20,9 @@ enum class MeasurementKind : std::uint8_t {
   kUsblRelative,   ///< DS USBL fix of the TAUV transponder: range and bearing in the DS body frame
   kTelemetry,      ///< TAUV's own navigation sent acoustically: geodetic pose and velocity
   kMarker,         ///< camera pose of the TAUV marker board in the DS camera frame
+  kPlannedCourse,  ///< pseudo-measurement from the negotiated plan (speed, depth); made by the filter
 };
-constexpr int kMeasurementKinds = 4;
+constexpr int kMeasurementKinds = 5;
 
 inline const char* toString(MeasurementKind k) {
   switch (k) {
@@ -29,6 +30,7 @@ inline const char* toString(MeasurementKind k) {
     case MeasurementKind::kUsblRelative: return "usbl_relative";
     case MeasurementKind::kTelemetry: return "telemetry";
     case MeasurementKind::kMarker: return "marker";
+    case MeasurementKind::kPlannedCourse: return "planned_course";
   }
   return "unknown";
 }
@@ -39,6 +41,7 @@ inline const char* toString(MeasurementKind k) {
 /// - kTelemetry: geodetic (TAUV CG), pose.orientation (q_local_from_tauv: the sender's ENU
 ///   attitude), velocity (ENU at the TAUV).
 /// - kMarker: pose (T_camera_from_marker).
+/// - kPlannedCourse: range_m = planned speed [m/s], pose.position.z() = planned depth z.
 /// The sigmas are what the sensor states about itself (1-sigma).
 struct Measurement {
   MeasurementKind kind = MeasurementKind::kDsNavigation;
