@@ -16,9 +16,10 @@ namespace {
 
 int usage(const char* why) {
   std::fprintf(stderr,
-               "%s%susage: mobidock_trial [--scenario FILE] [--guidance pid|mpc] [--seed N] [--out DIR] [--no-plot]\n"
+               "%s%susage: mobidock_trial [--scenario FILE] [--guidance pid|mpc] [--odometry ukf|truth] [--seed N] [--out DIR] [--no-plot]\n"
                "  --scenario  scenario YAML (default sim/scenarios/constant_velocity.yaml)\n"
                "  --guidance  close-range law, overrides the scenario's\n"
+               "  --odometry  ukf (the odometry filter, default) or truth (true states, for comparison)\n"
                "  --seed      noise seed, a non-negative integer (default 1)\n"
                "  --out       output directory (default results/<scenario>/)\n",
                why, *why ? "\n" : "");
@@ -51,6 +52,11 @@ int main(int argc, char** argv) {
       if (g == "pid") opt.close_range = guidance::LawType::kPid;
       else if (g == "mpc") opt.close_range = guidance::LawType::kMpc;
       else return usage(("mobidock_trial: --guidance must be pid or mpc, got '" + g + "'").c_str());
+    } else if (a == "--odometry") {
+      const std::string o = value();
+      if (o == "ukf") opt.odometry = sim::Odometry::kUkf;
+      else if (o == "truth") opt.odometry = sim::Odometry::kTruth;
+      else return usage(("mobidock_trial: --odometry must be ukf or truth, got '" + o + "'").c_str());
     } else if (a == "--seed") {
       const std::string s = value();
       char* end = nullptr;

@@ -33,6 +33,7 @@ Status Scenario::validate() const {
   if (Status s = current.validate(); !s) return s;
   if (Status s = sensors.validate(); !s) return s;
   if (Status s = success.validate(); !s) return s;
+  if (Status s = filter.validate(); !s) return s;
   if (!(max_contact_speed_mps > 0.0)) return bad("success.max_contact_speed_mps must be > 0");
   if (!(physics_dt_s > 0.0 && physics_dt_s <= 0.05)) return bad("simulation.physics_dt_s must be in (0, 0.05], got " + std::to_string(physics_dt_s));
   const double ratio = control_dt_s / physics_dt_s;
@@ -106,6 +107,8 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     if (auto n = se->optionalChild("ds_nav")) {
       n->read("rate_hz", p.ds_nav.rate_hz);
       n->read("position_sigma_m", p.ds_nav.position_sigma_m);
+      n->read("position_tau_s", p.ds_nav.position_tau_s);
+      n->read("position_white_sigma_m", p.ds_nav.position_white_sigma_m);
       n->read("velocity_sigma_mps", p.ds_nav.velocity_sigma_mps);
       readDeg(*n, "attitude_sigma_deg", p.ds_nav.attitude_sigma_rad);
       n->read("latency_s", p.ds_nav.latency_s);
@@ -144,6 +147,21 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     else if (law == "mpc") s.close_range = guidance::LawType::kMpc;
     else g->fail("close_range", "= '" + law + "': expected pid or mpc");
     g->read("params", s.guidance_file);
+  }
+  std::string odom = "ukf";
+  m.read("odometry", odom);
+  if (odom == "ukf") s.odometry = Odometry::kUkf;
+  else if (odom == "truth") s.odometry = Odometry::kTruth;
+  else m.fail("odometry", "= '" + odom + "': expected ukf or truth");
+  if (auto f = m.optionalChild("filter")) {
+    f->read("accel_noise", s.filter.accel_noise);
+    f->read("angular_accel_noise", s.filter.angular_accel_noise);
+    f->read("history_s", s.filter.history_s);
+    f->read("gate_probability", s.filter.gate_probability);
+    f->read("init_position_sigma_m", s.filter.init_position_sigma_m);
+    f->read("plan_rate_hz", s.filter.plan_rate_hz);
+    f->read("plan_speed_sigma_mps", s.filter.plan_speed_sigma_mps);
+    f->read("plan_depth_sigma_m", s.filter.plan_depth_sigma_m);
   }
   if (auto su = m.optionalChild("success")) {
     su->read("max_distance_m", s.success.max_distance_m);

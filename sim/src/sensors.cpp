@@ -18,11 +18,14 @@ Status SensorParams::validate() const {
     return (s >= 0.0 && std::isfinite(s)) ? Status::ok() : Status::invalid(std::string("sensors.") + name + " must be >= 0, got " + std::to_string(s));
   };
   for (const Status& s : {rate("ds_nav", ds_nav.rate_hz), rate("usbl", usbl.rate_hz), rate("telemetry", telemetry.rate_hz), rate("marker", marker.rate_hz),
-                          sigma("ds_nav.position_sigma_m", ds_nav.position_sigma_m), sigma("usbl.range_sigma_m", usbl.range_sigma_m),
+                          sigma("ds_nav.position_sigma_m", ds_nav.position_sigma_m),
+                          sigma("ds_nav.position_white_sigma_m", ds_nav.position_white_sigma_m), sigma("usbl.range_sigma_m", usbl.range_sigma_m),
                           sigma("usbl.bearing_sigma_deg", usbl.bearing_sigma_rad), sigma("telemetry.position_sigma_m", telemetry.position_sigma_m),
                           sigma("marker.sigma_m", marker.sigma_m), sigma("marker.angle_sigma_deg", marker.angle_sigma_rad)}) {
     if (!s) return s;
   }
+  if (!(ds_nav.position_tau_s > 0.0 && std::isfinite(ds_nav.position_tau_s)))
+    return Status::invalid("sensors.ds_nav.position_tau_s must be > 0, got " + std::to_string(ds_nav.position_tau_s));
   if (!(usbl.outlier_probability >= 0.0 && usbl.outlier_probability < 1.0))
     return Status::invalid("sensors.usbl.outlier_probability must be in [0, 1)");
   if (!(marker.max_range_m > 0.0 && marker.visibility_m > 0.0)) return Status::invalid("sensors.marker.max_range_m and visibility_m must be > 0");
@@ -53,6 +56,8 @@ SensorSuite::SensorSuite(const SensorParams& p, const VehicleDescription& ds, co
     if (!f) throw std::invalid_argument(v.source + ": needs a '" + name + "' link for the simulated sensors");
     return *f;
   };
+  const double sp = p_.ds_nav.position_sigma_m;
+  nav_error_ = Vec3(gauss(sp), gauss(sp), gauss(sp));  // stationary start
   ds_usbl_ = need(ds.usbl, ds, "usbl");
   tauv_usbl_ = need(tauv.usbl, tauv, "usbl");
   ds_camera_ = need(ds.camera, ds, "camera");
@@ -78,7 +83,12 @@ void SensorSuite::sample(double t, const geo::KinematicState& ds, const geo::Kin
     Measurement m;
     m.kind = MeasurementKind::kDsNavigation;
     m.t_valid_s = t;
-    m.pose.position = ds.pose.position + Vec3(gauss(p_.ds_nav.position_sigma_m), gauss(p_.ds_nav.position_sigma_m), gauss(p_.ds_nav.position_sigma_m));
+    const double a = std::exp(-(t - last_nav_t_) / p_.ds_nav.position_tau_s);
+    const double sp = p_.ds_nav.position_sigma_m * std::sqrt(1.0 - a * a);
+    nav_error_ = a * nav_error_ + Vec3(gauss(sp), gauss(sp), gauss(sp));
+    last_nav_t_ = t;
+    const double sw = p_.ds_nav.position_white_sigma_m;
+    m.pose.position = ds.pose.position + nav_error_ + Vec3(gauss(sw), gauss(sw), gauss(sw));
     m.pose.orientation = noisyRotation(ds.pose.orientation, p_.ds_nav.attitude_sigma_rad);
     m.velocity = ds.twist.linear + Vec3(gauss(p_.ds_nav.velocity_sigma_mps), gauss(p_.ds_nav.velocity_sigma_mps), gauss(p_.ds_nav.velocity_sigma_mps));
     m.angular_velocity = ds.twist.angular;

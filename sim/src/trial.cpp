@@ -44,6 +44,7 @@ geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pos
 Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(scenario), options_(options) {
   if (Status s = scenario_.validate(); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
   if (options.close_range) scenario_.close_range = *options.close_range;
+  if (options.odometry) scenario_.odometry = *options.odometry;
   const std::string data = options.data_dir.empty() ? defaultDataDir() : options.data_dir;
   ds_desc_ = loadVehicleUrdf(resolve(data, scenario_.ds.urdf, "urdf/ds.urdf"));
   tauv_desc_ = loadVehicleUrdf(resolve(data, scenario_.tauv.urdf, "urdf/tauv.urdf"));
@@ -90,7 +91,21 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   next_speed_step_ = scenario_.tauv.speed_profile ? scenario_.tauv.speed_profile->step_period_s : 0.0;
   substeps_ = static_cast<int>(std::lround(scenario_.control_dt_s / scenario_.physics_dt_s));
 
+  // The odometry filter: geometry from the vehicles, the plan from the TAUV's mission.
+  estimation::TauvFilterParams fp = scenario_.filter;
+  fp.ds_usbl = *ds_desc_.usbl;
+  fp.ds_camera = *ds_desc_.camera;
+  fp.tauv_transponder = tauv_desc_.usbl->position;
+  fp.tauv_marker = *tauv_desc_.marker_board;
+  fp.plan.t0_s = 0.0;
+  fp.plan.start = scenario_.tauv.start;
+  fp.plan.yaw_rad = scenario_.tauv.yaw_rad;
+  fp.plan.speed_mps = scenario_.tauv.speed_mps;
+  if (Status s = filter_.configure(fp, *ltp_); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
+  sensors_->sample(0.0, ds_->kinematics(), tauv_->kinematics(), *bus_);  // first fixes at t = 0
+
   result_.scenario = scenario_.name;
+  result_.odometry = toString(scenario_.odometry);
   result_.guidance = guidance::toString(scenario_.close_range);
   result_.seed = options.seed;
   sample_.ds = ds_->kinematics();
@@ -107,6 +122,11 @@ void Trial::finish(Outcome o, const std::string& reason) {
   result_.sim_time_s = t_;
   result_.terminal_error_m = sample_.error.position_m;
   result_.measurements = bus_->counters();
+  result_.filter = filter_.counters();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result_.tauv_abs_rms_m = n_abs_ ? std::sqrt(sum2_abs_ / n_abs_) : nan;
+  result_.rel_rms_close_m = n_close_ ? std::sqrt(sum2_close_ / n_close_) : nan;
+  result_.rel_rms_far_m = n_far_ ? std::sqrt(sum2_far_ / n_far_) : nan;
 }
 
 void Trial::updateTauvCommand(double t) {
@@ -129,11 +149,34 @@ bool Trial::step() {
   const double dt_c = scenario_.control_dt_s;
   const double dt_p = scenario_.physics_dt_s;
 
-  // Odometry: truth (labelled in outputs). Measurements still flow through the bus so the
-  // channel counters are real; the UKF will consume them here.
-  bus_->deliver(t_, [](const estimation::Measurement&) {});
-  const geo::KinematicState ds_odom = ds_->kinematics();
-  const geo::KinematicState tauv_odom = tauv_->kinematics();
+  // Odometry: everything that has arrived goes to the filter; the DS uses its own latest fix.
+  const bool ukf = scenario_.odometry == Odometry::kUkf;
+  bus_->deliver(t_, [&](const estimation::Measurement& m) {
+    if (m.kind == estimation::MeasurementKind::kDsNavigation) ds_nav_ = m;
+    if (ukf) filter_.fuse(m);
+  });
+  geo::KinematicState ds_odom = ds_->kinematics(), tauv_odom = tauv_->kinematics();
+  const geo::KinematicState ds_true = ds_odom, tauv_true = tauv_odom;
+  if (ukf) {
+    filter_.predictTo(t_);
+    tauv_odom = filter_.estimate();
+    ds_odom = geo::KinematicState{};
+    ds_odom.pose = ds_nav_.pose;
+    ds_odom.twist.linear = ds_nav_.velocity;
+    ds_odom.twist.angular = ds_nav_.angular_velocity;
+    const double e_abs = (tauv_odom.pose.position - tauv_true.pose.position).norm();
+    const double e_rel = ((tauv_odom.pose.position - ds_odom.pose.position) - (tauv_true.pose.position - ds_true.pose.position)).norm();
+    const double range = (tauv_true.pose.position - ds_true.pose.position).norm();
+    sum2_abs_ += e_abs * e_abs;
+    ++n_abs_;
+    if (range < 6.0) {
+      sum2_close_ += e_rel * e_rel;
+      ++n_close_;
+    } else if (range > 25.0) {
+      sum2_far_ += e_rel * e_rel;
+      ++n_far_;
+    }
+  }
 
   const guidance::GuidanceOutput g = guidance_.step(ds_odom, tauv_odom, dt_c);
   if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;

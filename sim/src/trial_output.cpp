@@ -50,6 +50,21 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   j.set("wall_s", wall_s);
   j.set("realtime_factor", wall_s > 0.0 ? r.sim_time_s / wall_s : std::nan(""));
   j.set("guidance_faults", r.guidance_faults);
+  io::JsonSummary est;
+  est.set("tauv_position_rms_m", r.tauv_abs_rms_m);
+  est.set("relative_position_rms_close_m", r.rel_rms_close_m);
+  est.set("relative_position_rms_far_m", r.rel_rms_far_m);
+  est.set("replays", static_cast<std::int64_t>(r.filter.replays));
+  for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
+    io::JsonSummary c;
+    c.set("fused", static_cast<std::int64_t>(r.filter.fused[k]));
+    c.set("gated", static_cast<std::int64_t>(r.filter.gated[k]));
+    c.set("too_old", static_cast<std::int64_t>(r.filter.too_old[k]));
+    c.set("non_finite", static_cast<std::int64_t>(r.filter.non_finite[k]));
+    c.set("no_ds_pose", static_cast<std::int64_t>(r.filter.no_ds_pose[k]));
+    est.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
+  }
+  j.setObject("estimation", est);
   io::JsonSummary m;
   for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
     io::JsonSummary c;

@@ -153,10 +153,18 @@ geo::KinematicState TauvFilter::estimate() const {
   return k;
 }
 
+// Invariant: the snapshot at time T holds the state after every logged measurement valid at
+// or before T, so a late measurement restores the last snapshot strictly before its time and
+// replays everything after it. One snapshot per time: a newer one at the same time replaces it.
 void TauvFilter::snapshot() noexcept {
   Impl& im = *impl_;
   while (im.snaps.size() > 1 && im.snaps[1].t < t_ - im.p.history_s) im.snaps.popFront();
-  im.snaps.pushBack(Snapshot{t_, im.ukf.state(), im.ukf.covariance()});
+  const Snapshot now{t_, im.ukf.state(), im.ukf.covariance()};
+  if (im.snaps.size() > 0 && im.snaps[im.snaps.size() - 1].t == t_) {
+    im.snaps[im.snaps.size() - 1] = now;
+  } else {
+    im.snaps.pushBack(now);
+  }
 }
 
 void TauvFilter::advance(double t) noexcept {
@@ -325,10 +333,10 @@ FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
     return s;
   }
 
-  // Late: restore the last snapshot at or before its validity and replay from there.
+  // Late: restore the last snapshot strictly before its validity and replay from there.
   int si = -1;
   for (int i = im.snaps.size() - 1; i >= 0; --i) {
-    if (im.snaps[i].t <= m.t_valid_s) {
+    if (im.snaps[i].t < m.t_valid_s) {
       si = i;
       break;
     }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Proves that the real-time steps allocate nothing: a counting global operator new.
+#include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 
 #include <gtest/gtest.h>
@@ -57,6 +58,57 @@ long allocationsOverApproach(LawType close_range) {
   g.step(bad, tauv, 0.1);  // the bad-input path too
   g.step(ds, tauv, -1.0);
   return counter.count();
+}
+
+TEST(Realtime, OdometryFilterFuseAndPredictAllocateNothing) {
+  using namespace estimation;
+  const geo::LocalTangentPlane ltp({53.5, 8.1, 0.0});
+  TauvFilterParams p;
+  p.plan.start = Vec3(0, 0, -20);
+  TauvFilter f;
+  ASSERT_TRUE(f.configure(p, ltp));
+  const geo::GeodeticPoint g = ltp.toGeodetic(Vec3(1, 0, -20));
+  CountAllocations counter;
+  for (int k = 1; k <= 300; ++k) {
+    const double t = 0.1 * k;
+    f.predictTo(t);
+    Measurement ds;
+    ds.kind = MeasurementKind::kDsNavigation;
+    ds.t_valid_s = t;
+    ds.pose.position = Vec3(0.5 * t, 0, -18);
+    f.fuse(ds);
+    Measurement m;
+    m.kind = MeasurementKind::kMarker;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.01;
+    m.angle_sigma_rad = 0.01;
+    m.pose.position = Vec3(0, 0, 1.5);
+    f.fuse(m);
+    if (k % 10 == 0) {  // late telemetry and USBL: the replay path
+      Measurement tel;
+      tel.kind = MeasurementKind::kTelemetry;
+      tel.t_valid_s = t - 1.0;
+      tel.geodetic = g;
+      tel.position_sigma_m = 0.5;
+      tel.velocity_sigma_mps = 0.02;
+      tel.angle_sigma_rad = 0.01;
+      f.fuse(tel);
+      Measurement u;
+      u.kind = MeasurementKind::kUsblRelative;
+      u.t_valid_s = t - 1.0;
+      u.range_m = 2.0;
+      u.elevation_rad = -1.2;
+      u.position_sigma_m = 0.1;
+      u.angle_sigma_rad = 0.01;
+      f.fuse(u);
+    }
+  }
+  Measurement bad;
+  bad.kind = MeasurementKind::kUsblRelative;
+  bad.t_valid_s = std::nan("");
+  f.fuse(bad);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_GT(f.counters().replays, 0u);
 }
 
 TEST(Realtime, CounterSeesAllocations) {

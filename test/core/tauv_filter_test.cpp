@@ -238,17 +238,38 @@ struct Scene {
 };
 
 TEST(TauvFilter, TwoSecondOldUsblFixGivesTheSameEstimateAsOnTime) {
-  Scene on_time, late;
-  for (Scene* s : {&on_time, &late}) s->runTo(0.0, 5.0);
-  const Measurement fix = on_time.usbl(5.0);
+  Scene on_time, late, without;
+  for (Scene* s : {&on_time, &late, &without}) s->runTo(0.0, 5.0);
+  const Measurement fix = on_time.usbl(5.0);  // valid exactly at a snapshot time, as in the trial
   ASSERT_EQ(on_time.f.fuse(fix), FuseStatus::kFused);
-  on_time.runTo(5.0, 7.0);
-  late.runTo(5.0, 7.0);
+  for (Scene* s : {&on_time, &late, &without}) s->runTo(5.0, 7.0);
   ASSERT_EQ(late.f.fuse(fix), FuseStatus::kFused);
   EXPECT_EQ(late.f.counters().replays, 1u);
   EXPECT_NEAR(late.f.time(), 7.0, 1e-9);
   EXPECT_LT(TauvState::minus(on_time.f.state(), late.f.state()).norm(), 1e-9);
   EXPECT_LT((on_time.f.covariance() - late.f.covariance()).norm(), 1e-9);
+  // ... and the fix mattered: without it the position variance is far larger.
+  EXPECT_LT(late.f.covariance()(0, 0), 0.2 * without.f.covariance()(0, 0));
+}
+
+TEST(TauvFilter, RepeatedLateFixesKeepReducingTheUncertainty) {
+  Scene late, on_time;
+  for (int k = 1; k <= 100; ++k) {  // a fix every second, arriving 1 s late
+    const double t = k * kDt;
+    for (Scene* s : {&late, &on_time}) {
+      s->f.predictTo(t);
+      s->f.fuse(s->dsNav(t));
+    }
+    if (k % 10 == 0) {
+      ASSERT_EQ(on_time.f.fuse(on_time.usbl(t)), FuseStatus::kFused);
+      if (k > 10) {
+        ASSERT_EQ(late.f.fuse(late.usbl(t - 1.0)), FuseStatus::kFused);
+      }
+    }
+  }
+  EXPECT_LT(late.f.covariance()(0, 0), 0.05);
+  EXPECT_LT((late.f.state().p - late.at(10.0).p).norm(), 0.2);
+  EXPECT_LT((on_time.f.state().p - on_time.at(10.0).p).norm(), 0.2);
 }
 
 TEST(TauvFilter, OutOfOrderArrivalEqualsInOrder) {

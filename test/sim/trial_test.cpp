@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 namespace mobidock::sim {
@@ -25,6 +26,42 @@ TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
   EXPECT_EQ(r.guidance_faults, 0);
   EXPECT_GT(r.measurements.delivered[static_cast<int>(estimation::MeasurementKind::kUsblRelative)], 10u);
   EXPECT_GT(r.measurements.delivered[static_cast<int>(estimation::MeasurementKind::kMarker)], 10u) << "markers seen at close range";
+  EXPECT_EQ(r.odometry, "ukf");
+  EXPECT_LE(r.rel_rms_close_m, 0.02) << "relative position error at docking range, markers";
+}
+
+TEST(Trial, TruthOdometryStaysAvailableAndLabelled) {
+  Scenario s = loadScenario(kScenarios + "constant_velocity.yaml");
+  s.duration_s = 600.0;
+  TrialOptions o;
+  o.odometry = Odometry::kTruth;
+  Trial t(s, o);
+  const TrialResult& r = t.run();
+  EXPECT_EQ(r.outcome, Outcome::kDocked);
+  EXPECT_EQ(r.odometry, "truth");
+  EXPECT_TRUE(std::isnan(r.rel_rms_close_m));
+}
+
+// The filter's accuracy in the simulator over seeds: at docking range with markers the
+// relative position the guidance sees is within 2 cm RMS; with USBL and telemetry only
+// (CGs more than 25 m apart) the figure is stated in docs/estimation.md.
+TEST(Trial, OdometryAccuracyOverSeeds) {
+  Scenario s = loadScenario(kScenarios + "curved.yaml");
+  s.duration_s = 600.0;
+  double worst_close = 0.0, worst_far = 0.0;
+  int docked = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    TrialOptions o;
+    o.seed = seed;
+    Trial t(s, o);
+    const TrialResult& r = t.run();
+    docked += r.outcome == Outcome::kDocked;
+    worst_close = std::max(worst_close, r.rel_rms_close_m);
+    worst_far = std::max(worst_far, r.rel_rms_far_m);
+  }
+  EXPECT_EQ(docked, 10);
+  EXPECT_LE(worst_close, 0.02);
+  EXPECT_LE(worst_far, 1.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, ScenarioDocks,
@@ -80,7 +117,8 @@ TEST(Trial, SummaryHasTheDocumentedKeys) {
                         "wall_s", "realtime_factor", "odometry"}) {
     EXPECT_NE(j.find(std::string("\"") + k + "\""), std::string::npos) << k;
   }
-  EXPECT_NE(j.find("\"odometry\": \"truth\""), std::string::npos);
+  EXPECT_NE(j.find("\"odometry\": \"ukf\""), std::string::npos);
+  EXPECT_NE(j.find("\"relative_position_rms_close_m\""), std::string::npos);
 }
 
 TEST(Trial, BadDataDirIsAClearError) {

@@ -5,6 +5,7 @@
 /// docs/scenarios.md). Loading is strict: unknown keys and bad values are errors that name
 /// the key (config::ConfigError).
 
+#include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/geo/geodetic.hpp"
 #include "mobidock/guidance/docking_metric.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
@@ -22,6 +23,11 @@ struct SpeedProfile {
   double step_mps = 0.02;
   double step_period_s = 5.0;
 };
+
+/// What the guidance sees: the odometry filter's estimate (ukf) or the true states (truth,
+/// for comparison; every output labels it).
+enum class Odometry { kUkf, kTruth };
+inline const char* toString(Odometry o) { return o == Odometry::kUkf ? "ukf" : "truth"; }
 
 struct Scenario {
   std::string name;
@@ -46,6 +52,10 @@ struct Scenario {
 
   CurrentField current;
   SensorParams sensors;
+  Odometry odometry = Odometry::kUkf;
+  /// Filter noise, window, gate and plan weights (geometry and the plan itself are filled
+  /// in by the trial from the vehicles and the TAUV's mission).
+  estimation::TauvFilterParams filter;
   guidance::LawType close_range = guidance::LawType::kPid;
   std::string guidance_file;        ///< "" -> config/guidance.yaml
   guidance::DockingCriterionParams success;

@@ -16,7 +16,11 @@ namespace mobidock::sim {
 
 struct DsNavParams {
   double rate_hz = 10.0;
-  double position_sigma_m = 0.02;       ///< INS/DVL-aided, white here
+  /// INS/DVL-aided position error: first-order Gauss-Markov (slowly varying, as a real
+  /// navigation error is) with this standard deviation and correlation time, plus white noise.
+  double position_sigma_m = 0.02;
+  double position_tau_s = 60.0;
+  double position_white_sigma_m = 0.002;
   double velocity_sigma_mps = 0.005;
   double attitude_sigma_rad = 0.001;    ///< FOG IMU
   double latency_s = 0.0;
@@ -81,6 +85,8 @@ class SensorSuite {
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
   double next_nav_ = 0.0, next_usbl_ = 0.0, next_tel_ = 0.0, next_marker_ = 0.0;
+  double last_nav_t_ = 0.0;
+  Vec3 nav_error_ = Vec3::Zero();  // Gauss-Markov state
   int marker_seen_ = 0;
 };
 

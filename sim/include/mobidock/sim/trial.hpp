@@ -9,11 +9,13 @@
 ///
 /// Per control period (scenario.control_dt_s): sensors -> MeasurementBus -> odometry ->
 /// WaylineGuidance -> DsController (wrench, thruster allocation) -> physics substeps with
-/// Bullet contact. Odometry is "truth" for now (labelled so in every output); the odometry
-/// filter issue plugs the UKF in at TrialOdometry, fed by what the bus delivers.
+/// Bullet contact. Odometry "ukf" (default): the TAUV estimate of estimation::TauvFilter fed
+/// by everything the bus delivers, and the DS's own latest navigation fix; "truth": the true
+/// states, for comparison (labelled so in every output).
 
 #include "mobidock/comms/measurement_bus.hpp"
 #include "mobidock/control/ds_controller.hpp"
+#include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 #include "mobidock/sim/body.hpp"
 #include "mobidock/sim/contact.hpp"
@@ -36,6 +38,7 @@ const char* toString(Outcome o);
 struct TrialOptions {
   std::uint64_t seed = 1;
   std::optional<guidance::LawType> close_range;  ///< overrides the scenario's
+  std::optional<Odometry> odometry;              ///< overrides the scenario's
   std::string data_dir;  ///< where urdf/ and config/ live; "" -> the source tree's
 };
 
@@ -52,7 +55,7 @@ struct TrialSample {
 struct TrialResult {
   std::string scenario;
   std::string guidance;  ///< close-range law
-  std::string odometry = "truth";
+  std::string odometry = "ukf";
   std::uint64_t seed = 0;
   Outcome outcome = Outcome::kRunning;
   std::string reason;
@@ -64,6 +67,11 @@ struct TrialResult {
   double min_error_m = std::numeric_limits<double>::infinity();
   comms::BusCounters measurements;
   int guidance_faults = 0;         ///< steps whose status was not ok
+  /// Odometry error (what the guidance saw against truth), RMS over control steps:
+  double tauv_abs_rms_m = std::numeric_limits<double>::quiet_NaN();    ///< TAUV position, local frame
+  double rel_rms_close_m = std::numeric_limits<double>::quiet_NaN();   ///< relative position, CGs < 6 m apart
+  double rel_rms_far_m = std::numeric_limits<double>::quiet_NaN();     ///< relative position, CGs > 25 m apart
+  estimation::FilterCounters filter;
 };
 
 class Trial {
@@ -106,7 +114,10 @@ class Trial {
   int substeps_ = 10;
   TrialSample sample_;
   TrialResult result_;
-  Vec6 contact_ds_ = Vec6::Zero(), contact_tauv_ = Vec6::Zero();
+  estimation::TauvFilter filter_;
+  estimation::Measurement ds_nav_;  // latest DS navigation fix
+  double sum2_abs_ = 0.0, sum2_close_ = 0.0, sum2_far_ = 0.0;
+  int n_abs_ = 0, n_close_ = 0, n_far_ = 0;
 };
 
 /// The urdf/, config/ and sim/scenarios/ root of the source tree this library was built from.
