@@ -15,3 +15,9 @@ target_compile_definitions(mobidock_bench PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT
 add_executable(mobidock_mpc_instances mpc_instances.cpp)
 target_link_libraries(mobidock_mpc_instances PRIVATE mobidock::core nlohmann_json::nlohmann_json)
 target_compile_options(mobidock_mpc_instances PRIVATE ${MOBIDOCK_WARNINGS})
+
+# Runs our UKF over the data bench/ukf_filterpy_reference.py generates, for the comparison
+# with filterpy's UnscentedKalmanFilter on the identical model.
+add_executable(mobidock_ukf_reference ukf_reference.cpp)
+target_link_libraries(mobidock_ukf_reference PRIVATE mobidock::core nlohmann_json::nlohmann_json)
+target_compile_options(mobidock_ukf_reference PRIVATE ${MOBIDOCK_WARNINGS})

@@ -3,6 +3,8 @@
 #include "mpc_sequence.hpp"
 
 #include "mobidock/control/ds_controller.hpp"
+#include "mobidock/estimation/tauv_state.hpp"
+#include "mobidock/estimation/ukf.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 
 #ifdef MOBIDOCK_BENCH_SIM
@@ -14,6 +16,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <limits>
 #include <optional>
 
 namespace {
@@ -76,6 +79,32 @@ BENCHMARK(BM_MpcSolveSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveJointSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveCcsaq)->Arg(20)->Unit(benchmark::kMicrosecond);
 
+// One UKF predict (12-D TAUV state, 25 sigma points) plus one 3-D position update.
+void BM_UkfPredictUpdate(benchmark::State& state) {
+  using namespace estimation;
+  Ukf<TauvState, 12> ukf;
+  if (!ukf.configure(UkfParams{})) state.SkipWithError("configure");
+  TauvState x;
+  x.v = Vec3(0.5, 0.0, 0.0);
+  x.w = Vec3(0.0, 0.0, 0.02);
+  Vec12 sd;
+  sd << 1, 1, 1, 0.1, 0.1, 0.2, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01;
+  ukf.reset(x, sd.cwiseAbs2().asDiagonal());
+  const double dt = 0.1;
+  const Mat12 Q = processNoise(0.02, 0.005, dt);
+  const Eigen::Matrix3d R = 0.01 * Eigen::Matrix3d::Identity();
+  double t = 0.0;
+  for (auto _ : state) {
+    t += dt;
+    ukf.predict([dt](const TauvState& s) { return TauvState::propagate(s, dt); }, Q);
+    const Eigen::Vector3d z(0.5 * t, 0.0, 0.0);
+    benchmark::DoNotOptimize(ukf.update<3>([](const TauvState& s) { return Eigen::Vector3d(s.p); },
+                                           [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return Eigen::Vector3d(a - b); },
+                                           z, R, std::numeric_limits<double>::infinity()));
+  }
+}
+BENCHMARK(BM_UkfPredictUpdate);
+
 #ifdef MOBIDOCK_BENCH_SIM
 const std::string kSource = MOBIDOCK_SOURCE_DIR;
 
@@ -126,13 +155,14 @@ void BM_SimStep(benchmark::State& state) {
 BENCHMARK(BM_SimStep);
 
 // A whole trial; realtime_factor = simulated seconds per wall second.
-void trialBench(benchmark::State& state, const char* scenario, guidance::LawType law) {
+void trialBench(benchmark::State& state, const char* scenario, guidance::LawType law, sim::Odometry odometry) {
   const sim::Scenario sc = sim::loadScenario(kSource + "/sim/scenarios/" + scenario + ".yaml");
   double sim_s = 0.0;
   bool docked = true;
   for (auto _ : state) {
     sim::TrialOptions o;
     o.close_range = law;
+    o.odometry = odometry;
     sim::Trial trial(sc, o);
     const sim::TrialResult& r = trial.run();
     sim_s += r.sim_time_s;
@@ -142,10 +172,13 @@ void trialBench(benchmark::State& state, const char* scenario, guidance::LawType
   state.counters["realtime_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
   state.counters["sim_s"] = benchmark::Counter(sim_s, benchmark::Counter::kAvgIterations);
 }
-void BM_TrialPid(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kPid); }
-void BM_TrialMpc(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kMpc); }
+// With the odometry filter (the default) and with truth odometry (simulator + guidance only).
+void BM_TrialPid(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kPid, sim::Odometry::kUkf); }
+void BM_TrialMpc(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kMpc, sim::Odometry::kUkf); }
+void BM_TrialPidTruth(benchmark::State& s) { trialBench(s, "constant_velocity", guidance::LawType::kPid, sim::Odometry::kTruth); }
 BENCHMARK(BM_TrialPid)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TrialMpc)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrialPidTruth)->Unit(benchmark::kMillisecond)->UseRealTime();
 #endif
 
 }  // namespace

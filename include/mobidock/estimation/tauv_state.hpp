@@ -33,7 +33,10 @@ struct TauvState {
   static TauvState plus(const TauvState& x, const Vec12& d) {
     TauvState o;
     o.p = x.p + d.segment<3>(0);
-    o.q = (expRotation(d.segment<3>(3)) * x.q).normalized();
+    // Sigma points from the velocity and rate columns of the (lower-triangular) Cholesky
+    // factor have an exactly zero attitude part: skip the rotation for them.
+    const Vec3 dth = d.segment<3>(3);
+    o.q = dth.isZero(0.0) ? x.q : (expRotation(dth) * x.q).normalized();
     o.v = x.v + d.segment<3>(6);
     o.w = x.w + d.segment<3>(9);
     return o;

@@ -76,16 +76,18 @@ class Ukf {
     if (!Q.allFinite()) return UkfStatus::kNonFinite;
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
     for (int i = 0; i < kSigma; ++i) sigma_[i] = f(sigma_[i]);
-    S mean = sigma_[0];
-    for (int iter = 0; iter < 3; ++iter) {  // mean on the manifold, about the central point
-      Vec d = Vec::Zero();
-      for (int i = 0; i < kSigma; ++i) d += wm_[i] * S::minus(sigma_[i], mean);
-      mean = S::plus(mean, d);
-      if (d.squaredNorm() < 1e-24) break;
+    // Mean on the manifold in one pass about the central point (as USQUE does): exact for
+    // the vector parts of the state, second order in the spread for a rotation part. The
+    // deviations from the mean reuse that pass: d_i - mean_offset.
+    Vec d = Vec::Zero();
+    for (int i = 0; i < kSigma; ++i) {
+      dx_[i] = S::minus(sigma_[i], sigma_[0]);
+      d += wm_[i] * dx_[i];
     }
+    const S mean = S::plus(sigma_[0], d);
     Cov P = Q;
     for (int i = 0; i < kSigma; ++i) {
-      dx_[i] = S::minus(sigma_[i], mean);
+      dx_[i] -= d;
       P.noalias() += wc_[i] * dx_[i] * dx_[i].transpose();
     }
     P = 0.5 * (P + P.transpose());
@@ -133,7 +135,9 @@ class Ukf {
     Cov P = P_ - K * Szz * K.transpose();
     P = 0.5 * (P + P.transpose());
     if (!dx.allFinite() || !P.allFinite()) return UkfStatus::kNonFinite;
-    if (Eigen::LLT<Cov>(P).info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
+    // Cheap necessary condition here; the next sigma-point draw factorises P and reports a
+    // covariance that lost definiteness without applying anything.
+    if (!(P.diagonal().minCoeff() > 0.0)) return UkfStatus::kNotPositiveDefinite;
     x_ = S::plus(x_, dx);
     P_ = P;
     return UkfStatus::kOk;
@@ -142,13 +146,14 @@ class Ukf {
  private:
   // Sigma points about (x_, P_); dx_[i] = their offsets (for the cross-covariance).
   UkfStatus drawSigmaPoints() noexcept {
-    const Eigen::LLT<Cov> llt(P_);
-    if (llt.info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
-    const Cov L = llt.matrixL();
+    llt_.compute(P_);
+    if (llt_.info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
+    const Cov& L = llt_.matrixLLT();  // lower triangle holds L
     sigma_[0] = x_;
     dx_[0].setZero();
     for (int j = 0; j < N; ++j) {
-      const Vec d = gamma_ * L.col(j);
+      Vec d = Vec::Zero();
+      d.tail(N - j) = gamma_ * L.col(j).tail(N - j);
       sigma_[1 + j] = S::plus(x_, d);
       sigma_[1 + N + j] = S::plus(x_, -d);
       dx_[1 + j] = d;
@@ -163,6 +168,7 @@ class Ukf {
   std::array<double, kSigma> wm_{}, wc_{};
   std::array<S, kSigma> sigma_{};
   std::array<Vec, kSigma> dx_{};
+  Eigen::LLT<Cov> llt_;
 };
 
 }  // namespace mobidock::estimation
