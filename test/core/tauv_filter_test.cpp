@@ -135,6 +135,9 @@ Consistency monteCarlo(const Mix& mix, int runs) {
         m.pose.orientation = expRotation(0.01 * Vec3(n(rng), n(rng), n(rng))) * rel.orientation;
         add(m, 6);
       }
+      if (k == checkpoints.back()) {  // no covariance ever lost definiteness
+        for (auto n : f.counters().faults) EXPECT_EQ(n, 0u) << mix.name << " run " << r;
+      }
       if (cp < static_cast<int>(checkpoints.size()) && k == checkpoints[cp]) {
         const Vec12 e = TauvState::minus(truth.x, f.state());
         c.anees[cp] += e.dot(f.covariance().llt().solve(e)) / runs;
