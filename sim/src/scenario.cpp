@@ -130,6 +130,14 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
       readDeg(*t, "attitude_sigma_deg", p.telemetry.attitude_sigma_rad);
       t->read("loss_probability", p.telemetry.loss_probability);
     }
+    if (auto v = se->optionalChild("sv_usbl")) {
+      v->read("enabled", p.sv_usbl.enabled);
+      v->read("rate_hz", p.sv_usbl.rate_hz);
+      v->read("latency_s", p.sv_usbl.latency_s);
+      v->read("base_sigma_m", p.sv_usbl.base_sigma_m);
+      v->read("range_fraction", p.sv_usbl.range_fraction);
+      v->read("loss_probability", p.sv_usbl.loss_probability);
+    }
     if (auto k = se->optionalChild("marker")) {
       k->read("max_range_m", p.marker.max_range_m);
       k->read("visibility_m", p.marker.visibility_m);

@@ -31,7 +31,10 @@ Status SensorParams::validate() const {
   if (!(marker.max_range_m > 0.0 && marker.visibility_m > 0.0)) return Status::invalid("sensors.marker.max_range_m and visibility_m must be > 0");
   if (!(marker.half_fov_rad > 0.0 && marker.half_fov_rad < geo::kPi / 2)) return Status::invalid("sensors.marker.half_fov_deg must be in (0, 90)");
   const auto ch = channels();
-  const char* names[] = {"ds_nav", "usbl", "telemetry", "marker", "planned_course"};
+  const char* names[] = {"ds_nav", "usbl", "telemetry", "marker", "planned_course", "sv_usbl"};
+  if (!(sv_usbl.rate_hz > 0.0 && sv_usbl.rate_hz <= 100.0)) return Status::invalid("sensors.sv_usbl.rate_hz must be in (0, 100]");
+  if (!(sv_usbl.base_sigma_m >= 0.0 && sv_usbl.range_fraction >= 0.0 && std::isfinite(sv_usbl.base_sigma_m + sv_usbl.range_fraction)))
+    return Status::invalid("sensors.sv_usbl.base_sigma_m and range_fraction must be >= 0");
   for (int i = 0; i < estimation::kMeasurementKinds; ++i) {
     if (Status s = ch[i].validate(std::string("sensors.") + names[i]); !s) return s;
   }
@@ -45,6 +48,7 @@ std::array<comms::ChannelParams, estimation::kMeasurementKinds> SensorParams::ch
   c[static_cast<int>(MeasurementKind::kTelemetry)] = {telemetry.latency_s, telemetry.loss_probability};
   c[static_cast<int>(MeasurementKind::kMarker)] = {marker.latency_s, 0.0};
   c[static_cast<int>(MeasurementKind::kPlannedCourse)] = {0.0, 0.0};  // not a sensor
+  c[static_cast<int>(MeasurementKind::kUsblGeographic)] = {sv_usbl.latency_s, sv_usbl.loss_probability};
   return c;
 }
 
@@ -124,6 +128,17 @@ void SensorSuite::sample(double t, const geo::KinematicState& ds, const geo::Kin
     m.position_sigma_m = s;
     m.velocity_sigma_mps = sv;
     m.angle_sigma_rad = p_.telemetry.attitude_sigma_rad;
+    bus.send(m, uniform());
+  }
+  if (!sv_position_) sv_position_ = Vec3(ds.pose.position.x(), ds.pose.position.y(), 0.0);
+  if (p_.sv_usbl.enabled && due(t, p_.sv_usbl.rate_hz, next_sv_)) {
+    const Vec3 target = tauv.pose.transformPoint(tauv_usbl_.position);
+    const double s = p_.sv_usbl.base_sigma_m + p_.sv_usbl.range_fraction * (target - *sv_position_).norm();
+    Measurement m;
+    m.kind = MeasurementKind::kUsblGeographic;
+    m.t_valid_s = t;
+    m.geodetic = ltp_->toGeodetic(target + Vec3(gauss(s), gauss(s), gauss(s)));
+    m.position_sigma_m = s;
     bus.send(m, uniform());
   }
   if (due(t, p_.marker.rate_hz, next_marker_)) {

@@ -265,6 +265,16 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
                            subtract<3>, z, R, im.gate[3], &nis);
       break;
     }
+    case MeasurementKind::kUsblGeographic: {
+      // Absolute fix of the transponder from the SV, projected into the local frame.
+      using V3 = Eigen::Matrix<double, 3, 1>;
+      const Vec3 transponder = im.p.tauv_transponder;
+      const V3 z = im.ltp->toLocal(m.geodetic);
+      const double sp = std::max(m.position_sigma_m, 1e-3);
+      s = im.ukf.update<3>([&](const TauvState& x) { return V3(x.p + x.q * transponder); }, subtract<3>, z,
+                           Eigen::Matrix3d(sp * sp * Eigen::Matrix3d::Identity()), im.gate[3], &nis);
+      break;
+    }
     case MeasurementKind::kMarker: {
       const std::optional<geo::Pose> ds = dsPoseAt(m.t_valid_s);
       if (!ds) {

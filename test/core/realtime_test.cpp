@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Proves that the real-time steps allocate nothing: a counting global operator new.
+#include "mobidock/control/ds_controller.hpp"
 #include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 
@@ -109,6 +110,32 @@ TEST(Realtime, OdometryFilterFuseAndPredictAllocateNothing) {
   f.fuse(bad);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_GT(f.counters().replays, 0u);
+}
+
+TEST(Realtime, DsControllerStepAllocatesNothing) {
+  control::RigidBodyParams body;
+  body.mass_kg = 300;
+  body.inertia_diag = Vec3(45, 40, 65);
+  body.weight_n = body.buoyancy_n = 300 * 9.81;
+  body.added_mass.diagonal() << 141, 158, 415, 33, 24, 39;
+  body.quadratic_damping << 1114, 1714, 1501, 209, 83, 264;
+  std::array<control::ThrusterAllocator<8>::Thruster, 8> t;
+  for (int i = 0; i < 8; ++i) {
+    const double a = 0.785 + 1.571 * (i % 4);
+    t[i].position = Vec3(i < 4 ? 0.44 * std::cos(a) : 0.34 * (i % 2 ? 1 : -1), i < 4 ? 0.31 * std::sin(a) : 0.61 * (i < 6 ? 1 : -1), i < 4 ? -0.24 : 0.0);
+    t[i].axis = i < 4 ? Vec3(std::cos(a + 0.785), std::sin(a + 0.785), 0.0) : Vec3::UnitZ();
+    t[i].min_thrust_n = -680;
+    t[i].max_thrust_n = 680;
+  }
+  control::DsController<8> c;
+  ASSERT_TRUE(c.configure(body, t));
+  geo::KinematicState ds;
+  ds.twist.linear = Vec3(0.5, 0.1, 0.0);
+  CountAllocations counter;
+  double sum = 0.0;
+  for (int i = 0; i < 100; ++i) sum += c.thrusts(ds, ds.twist.linear, Vec3(0.1 * i, 0.05, 0.02), Vec3(0.01, 0, 0.02)).sum();
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 TEST(Realtime, CounterSeesAllocations) {

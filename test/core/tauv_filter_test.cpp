@@ -339,6 +339,27 @@ TEST(TauvFilter, GrossUsblOutliersAreRejectedWithoutDivergence) {
   EXPECT_LT((s.f.state().p - s.at(300.0).p).norm(), 0.3) << "no divergence";
 }
 
+TEST(TauvFilter, SvGeographicFixPullsTheEstimateAndIsGatedWhenAbsurd) {
+  Scene s, without;
+  for (Scene* x : {&s, &without}) x->runTo(0.0, 4.0);
+  auto fix = [&](double t, double offset_m) {
+    Measurement m;
+    m.kind = MeasurementKind::kUsblGeographic;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.7;
+    m.geodetic = s.ltp.toGeodetic(s.at(t).p + s.p.tauv_transponder + Vec3(offset_m, 0, 0));
+    return m;
+  };
+  ASSERT_EQ(s.f.fuse(fix(4.0, 0.0)), FuseStatus::kFused);
+  EXPECT_LT(s.f.covariance()(0, 0), 0.1 * without.f.covariance()(0, 0));
+  EXPECT_LT((s.f.state().p - s.at(4.0).p).norm(), 2.0);
+  s.runTo(4.0, 6.0);
+  EXPECT_EQ(s.f.fuse(fix(6.0, 500.0)), FuseStatus::kRejectedByGate);
+  Measurement bad = fix(6.0, 0.0);
+  bad.geodetic.altitude_m = std::nan("");
+  EXPECT_EQ(s.f.fuse(bad), FuseStatus::kNonFinite);
+}
+
 TEST(TauvFilter, RelativeMeasurementWithoutDsPoseIsNotFused) {
   Scene s;
   s.f.predictTo(1.0);

@@ -21,8 +21,9 @@ enum class MeasurementKind : std::uint8_t {
   kTelemetry,      ///< TAUV's own navigation sent acoustically: geodetic pose and velocity
   kMarker,         ///< camera pose of the TAUV marker board in the DS camera frame
   kPlannedCourse,  ///< pseudo-measurement from the negotiated plan (speed, depth); made by the filter
+  kUsblGeographic, ///< the SV's USBL fix of the TAUV transponder, relayed as a WGS-84 position
 };
-constexpr int kMeasurementKinds = 5;
+constexpr int kMeasurementKinds = 6;
 
 inline const char* toString(MeasurementKind k) {
   switch (k) {
@@ -31,6 +32,7 @@ inline const char* toString(MeasurementKind k) {
     case MeasurementKind::kTelemetry: return "telemetry";
     case MeasurementKind::kMarker: return "marker";
     case MeasurementKind::kPlannedCourse: return "planned_course";
+    case MeasurementKind::kUsblGeographic: return "usbl_geographic";
   }
   return "unknown";
 }
@@ -42,6 +44,7 @@ inline const char* toString(MeasurementKind k) {
 ///   attitude), velocity (ENU at the TAUV).
 /// - kMarker: pose (T_camera_from_marker).
 /// - kPlannedCourse: range_m = planned speed [m/s], pose.position.z() = planned depth z.
+/// - kUsblGeographic: geodetic (the TAUV transponder), position_sigma_m.
 /// The sigmas are what the sensor states about itself (1-sigma).
 struct Measurement {
   MeasurementKind kind = MeasurementKind::kDsNavigation;

@@ -10,7 +10,8 @@
 ///   tangent plane; attitude as a rotation-vector residual); USBL relative fix (range, azimuth,
 ///   elevation in the DS USBL frame, fused as the converted Cartesian position with its
 ///   Jacobian-mapped covariance, combined with the DS's own pose at the fix's time of
-///   validity); visual marker pose (6-DOF, in the DS camera frame); planned speed and depth as
+///   validity); USBL geographic fix (the SV's fix of the transponder, relayed as WGS-84);
+///   visual marker pose (6-DOF, in the DS camera frame); planned speed and depth as
 ///   a weak pseudo-measurement at `plan_rate_hz`.
 /// - **Delayed and out-of-order measurements, exactly**: the filter keeps snapshots of
 ///   (time, state, covariance) and a log of the measurements it fused over `history_s`. A

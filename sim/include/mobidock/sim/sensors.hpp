@@ -10,6 +10,7 @@
 #include "mobidock/sim/vehicle.hpp"
 #include "mobidock/status.hpp"
 
+#include <optional>
 #include <random>
 
 namespace mobidock::sim {
@@ -34,6 +35,17 @@ struct UsblParams {
   double outlier_sigma_m = 5.0;         ///< their range spread
   double loss_probability = 0.0;
 };
+/// The SV's USBL fixes of the TAUV transponder, relayed to the DS as WGS-84 positions. The SV
+/// holds station above the DS start (it follows the tethered DS); the error is a base plus a
+/// fraction of the slant range (USBL accuracy figures are quoted as % of slant range).
+struct SvUsblParams {
+  double rate_hz = 0.2;
+  double latency_s = 2.0;             ///< acoustic fix plus the relay down the tether
+  double base_sigma_m = 0.5;
+  double range_fraction = 0.005;      ///< 0.5 % of slant range
+  double loss_probability = 0.0;
+  bool enabled = true;
+};
 struct TelemetryParams {
   double rate_hz = 0.5;
   double latency_s = 1.0;
@@ -57,6 +69,7 @@ struct SensorParams {
   UsblParams usbl;
   TelemetryParams telemetry;
   MarkerParams marker;
+  SvUsblParams sv_usbl;
   Status validate() const;
   std::array<comms::ChannelParams, estimation::kMeasurementKinds> channels() const;
 };
@@ -84,7 +97,8 @@ class SensorSuite {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
-  double next_nav_ = 0.0, next_usbl_ = 0.0, next_tel_ = 0.0, next_marker_ = 0.0;
+  double next_nav_ = 0.0, next_usbl_ = 0.0, next_tel_ = 0.0, next_marker_ = 0.0, next_sv_ = 0.0;
+  std::optional<Vec3> sv_position_;  // set at the first sample: above the DS, at the surface
   double last_nav_t_ = 0.0;
   Vec3 nav_error_ = Vec3::Zero();  // Gauss-Markov state
   int marker_seen_ = 0;
