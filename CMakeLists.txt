@@ -22,6 +22,9 @@ include(CMakePackageConfigHelpers)
 
 # Warnings as errors for our own code only (applied per target, never to dependencies).
 set(MOBIDOCK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+# Our code never reads errno after a math call; without this every sqrt must set it, which
+# keeps the compiler from inlining the hardware instruction.
+set(MOBIDOCK_FAST_MATH_SAFE -fno-math-errno)
 if(MOBIDOCK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -50,7 +53,7 @@ target_include_directories(mobidock_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(mobidock_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIR})
 target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE ${GeographicLib_LIBRARY})
-target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 
 # ---- mobidock::io (the edge: YAML parameters in, trial results out) ----------
 add_library(mobidock_io STATIC
@@ -61,7 +64,7 @@ add_library(mobidock_io STATIC
 add_library(mobidock::io ALIAS mobidock_io)
 set_target_properties(mobidock_io PROPERTIES EXPORT_NAME io)
 target_link_libraries(mobidock_io PUBLIC mobidock_core yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
-target_compile_options(mobidock_io PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_io PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 
 set(MOBIDOCK_EXPORT_TARGETS mobidock_core mobidock_io)
 

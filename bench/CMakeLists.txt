@@ -7,17 +7,17 @@ if(MOBIDOCK_BUILD_SIM)
   target_link_libraries(mobidock_bench PRIVATE mobidock::sim)
   target_compile_definitions(mobidock_bench PRIVATE MOBIDOCK_BENCH_SIM=1)
 endif()
-target_compile_options(mobidock_bench PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_bench PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_bench PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Writes the MPC instances of the closed-loop sequence, with our solutions and times, for
 # bench/mpc_scipy_reference.py.
 add_executable(mobidock_mpc_instances mpc_instances.cpp)
 target_link_libraries(mobidock_mpc_instances PRIVATE mobidock::core nlohmann_json::nlohmann_json)
-target_compile_options(mobidock_mpc_instances PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_mpc_instances PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 
 # Runs our UKF over the data bench/ukf_filterpy_reference.py generates, for the comparison
 # with filterpy's UnscentedKalmanFilter on the identical model.
 add_executable(mobidock_ukf_reference ukf_reference.cpp)
 target_link_libraries(mobidock_ukf_reference PRIVATE mobidock::core nlohmann_json::nlohmann_json)
-target_compile_options(mobidock_ukf_reference PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_ukf_reference PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

@@ -21,12 +21,12 @@ target_include_directories(mobidock_sim PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mobidock_sim PUBLIC mobidock_core mobidock_io
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model tinyxml2::tinyxml2)
-target_compile_options(mobidock_sim PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_sim PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_sim PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(mobidock_trial apps/trial_main.cpp)
 target_link_libraries(mobidock_trial PRIVATE mobidock_sim)
-target_compile_options(mobidock_trial PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_trial PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_trial PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

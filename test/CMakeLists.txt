@@ -15,7 +15,7 @@ add_executable(mobidock_core_tests
   core/tauv_filter_test.cpp
 )
 target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
-target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)

@@ -7,7 +7,7 @@ add_executable(mobidock_sim_tests
   trial_test.cpp
 )
 target_link_libraries(mobidock_sim_tests PRIVATE mobidock::sim GTest::gtest_main)
-target_compile_options(mobidock_sim_tests PRIVATE ${MOBIDOCK_WARNINGS})
+target_compile_options(mobidock_sim_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_sim_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data")
 gtest_discover_tests(mobidock_sim_tests DISCOVERY_TIMEOUT 60)
