@@ -173,7 +173,7 @@ void TauvFilter::advance(double t) noexcept {
     const double dt = std::min(im.p.max_predict_step_s, t - t_);
     const Mat12 Q = processNoise(im.p.accel_noise, im.p.angular_accel_noise, dt);
     if (im.ukf.predict([dt](const TauvState& x) { return TauvState::propagate(x, dt); }, Q) != UkfStatus::kOk) {
-      ++counters_.faults[static_cast<int>(MeasurementKind::kPlannedCourse)];
+      ++counters_.predict_faults;
     }
     t_ += dt;
     if (t - t_ < 1e-12) t_ = t;
@@ -209,7 +209,6 @@ bool finiteMeasurement(const Measurement& m) {
 
 FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
   Impl& im = *impl_;
-  const int k = static_cast<int>(m.kind);
   UkfStatus s = UkfStatus::kOk;
   double nis = 0.0;
   switch (m.kind) {
@@ -241,10 +240,7 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
     }
     case MeasurementKind::kUsblRelative: {
       const std::optional<geo::Pose> ds = dsPoseAt(m.t_valid_s);
-      if (!ds) {
-        ++counters_.no_ds_pose[k];
-        return FuseStatus::kNoDsPose;
-      }
+      if (!ds) return FuseStatus::kNoDsPose;
       // Converted measurement: (range, azimuth, elevation) -> a Cartesian position in the
       // USBL frame, with the covariance mapped through the Jacobian at the measured values.
       // The model is then linear in the TAUV position; the spherical form is badly
@@ -277,10 +273,7 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
     }
     case MeasurementKind::kMarker: {
       const std::optional<geo::Pose> ds = dsPoseAt(m.t_valid_s);
-      if (!ds) {
-        ++counters_.no_ds_pose[k];
-        return FuseStatus::kNoDsPose;
-      }
+      if (!ds) return FuseStatus::kNoDsPose;
       using V6 = Eigen::Matrix<double, 6, 1>;
       const geo::Pose cam_from_local = ((*ds) * im.p.ds_camera).inverse();
       const geo::Pose marker = im.p.tauv_marker;
@@ -306,32 +299,40 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
   }
   last_nis_ = nis;
   switch (s) {
-    case UkfStatus::kOk: ++counters_.fused[k]; return FuseStatus::kFused;
-    case UkfStatus::kRejectedByGate: ++counters_.gated[k]; return FuseStatus::kRejectedByGate;
-    case UkfStatus::kNonFinite: ++counters_.non_finite[k]; return FuseStatus::kNonFinite;
-    case UkfStatus::kNotPositiveDefinite: ++counters_.faults[k]; return FuseStatus::kFilterFault;
+    case UkfStatus::kOk: return FuseStatus::kFused;
+    case UkfStatus::kRejectedByGate: return FuseStatus::kRejectedByGate;
+    case UkfStatus::kNonFinite: return FuseStatus::kNonFinite;
+    case UkfStatus::kNotPositiveDefinite: return FuseStatus::kFilterFault;
   }
   return FuseStatus::kFilterFault;
+}
+
+FuseStatus TauvFilter::count(MeasurementKind kind, FuseStatus s) noexcept {
+  const int k = static_cast<int>(kind);
+  switch (s) {
+    case FuseStatus::kFused: ++counters_.fused[k]; break;
+    case FuseStatus::kRejectedByGate: ++counters_.gated[k]; break;
+    case FuseStatus::kNonFinite: ++counters_.non_finite[k]; break;
+    case FuseStatus::kTooOld: ++counters_.too_old[k]; break;
+    case FuseStatus::kNoDsPose: ++counters_.no_ds_pose[k]; break;
+    case FuseStatus::kFilterFault: ++counters_.faults[k]; break;
+    case FuseStatus::kStored:
+    case FuseStatus::kNotConfigured: break;
+  }
+  return s;
 }
 
 FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
   if (!configured_) return FuseStatus::kNotConfigured;
   Impl& im = *impl_;
-  const int k = static_cast<int>(m.kind);
-  if (!finiteMeasurement(m)) {
-    ++counters_.non_finite[k];
-    return FuseStatus::kNonFinite;
-  }
+  if (!finiteMeasurement(m)) return count(m.kind, FuseStatus::kNonFinite);
   if (m.kind == MeasurementKind::kDsNavigation) {
     // Keep the DS poses in time order (they arrive in order; an old one is dropped).
     if (im.ds.size() > 0 && m.t_valid_s <= im.ds[im.ds.size() - 1].t) return FuseStatus::kStored;
     im.ds.pushBack(DsPose{m.t_valid_s, m.pose, m.position_sigma_m, m.angle_sigma_rad});
     return FuseStatus::kStored;
   }
-  if (m.t_valid_s < t_ - im.p.history_s) {
-    ++counters_.too_old[k];
-    return FuseStatus::kTooOld;
-  }
+  if (m.t_valid_s < t_ - im.p.history_s) return count(m.kind, FuseStatus::kTooOld);
   // Keep the log inside the window.
   while (im.log.size() > 0 && im.log[0].t_valid_s < t_ - im.p.history_s) im.log.popFront();
 
@@ -340,7 +341,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
     const FuseStatus s = apply(m);
     im.log.pushBack(m);
     snapshot();
-    return s;
+    return count(m.kind, s);
   }
 
   // Late: restore the last snapshot strictly before its validity and replay from there.
@@ -351,11 +352,8 @@ FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
       break;
     }
   }
-  if (si < 0) {
-    ++counters_.too_old[k];
-    return FuseStatus::kTooOld;
-  }
-  const FilterCounters before = counters_;  // the replay re-applies fused measurements
+  if (si < 0) return count(m.kind, FuseStatus::kTooOld);
+  ++counters_.replays;
   const double t_end = t_;
   const Snapshot start = im.snaps[si];
   im.snaps.truncate(si + 1);
@@ -379,17 +377,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
   }
   advance(t_end);
   snapshot();
-  // The replayed measurements were counted when first fused; count only the new one.
-  counters_ = before;
-  ++counters_.replays;
-  switch (result) {
-    case FuseStatus::kFused: ++counters_.fused[k]; break;
-    case FuseStatus::kRejectedByGate: ++counters_.gated[k]; break;
-    case FuseStatus::kNonFinite: ++counters_.non_finite[k]; break;
-    case FuseStatus::kNoDsPose: ++counters_.no_ds_pose[k]; break;
-    default: ++counters_.faults[k]; break;
-  }
-  return result;
+  return count(m.kind, result);  // the replayed ones were counted when first fused
 }
 
 void TauvFilter::predictTo(double t_s) noexcept {

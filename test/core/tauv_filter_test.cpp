@@ -137,6 +137,7 @@ Consistency monteCarlo(const Mix& mix, int runs) {
       }
       if (k == checkpoints.back()) {  // no covariance ever lost definiteness
         for (auto n : f.counters().faults) EXPECT_EQ(n, 0u) << mix.name << " run " << r;
+        EXPECT_EQ(f.counters().predict_faults, 0u) << mix.name << " run " << r;
       }
       if (cp < static_cast<int>(checkpoints.size()) && k == checkpoints[cp]) {
         const Vec12 e = TauvState::minus(truth.x, f.state());

@@ -82,9 +82,12 @@ struct TauvFilterParams {
   Status validate() const;
 };
 
+/// Per measurement kind, what fuse() returned (each call counted once: a measurement
+/// re-applied during a replay is not counted again).
 struct FilterCounters {
   std::array<std::uint32_t, kMeasurementKinds> fused{}, gated{}, non_finite{}, too_old{}, no_ds_pose{}, faults{};
   std::uint32_t replays = 0;
+  std::uint32_t predict_faults = 0;  ///< predictions the UKF refused (state kept)
 };
 
 class TauvFilter {
@@ -116,7 +119,8 @@ class TauvFilter {
  private:
   struct Impl;
   void advance(double t) noexcept;
-  FuseStatus apply(const Measurement& m) noexcept;
+  FuseStatus apply(const Measurement& m) noexcept;             // updates; counts nothing
+  FuseStatus count(MeasurementKind kind, FuseStatus s) noexcept;  // the one place counters move
   void snapshot() noexcept;
 
   std::unique_ptr<Impl> impl_;
