@@ -60,6 +60,7 @@ add_library(mobidock_io STATIC
   src/config/yaml_reader.cpp
   src/config/params_yaml.cpp
   src/io/result_writer.cpp
+  src/io/text_file.cpp
 )
 add_library(mobidock::io ALIAS mobidock_io)
 set_target_properties(mobidock_io PROPERTIES EXPORT_NAME io)

@@ -3,10 +3,9 @@
 
 #include "mobidock/config/params_yaml.hpp"
 #include "mobidock/config/yaml_reader.hpp"
+#include "mobidock/io/text_file.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace mobidock::sim {
 
@@ -190,11 +189,9 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
 }
 
 Scenario loadScenario(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseScenario(ss.str(), file);
+  const std::optional<std::string> text = io::readTextFile(file);
+  if (!text) throw ConfigError(file + ": cannot open file");
+  return parseScenario(*text, file);
 }
 
 }  // namespace mobidock::sim

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/urdf_loader.hpp"
 
+#include "mobidock/io/text_file.hpp"
+
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 namespace mobidock::sim {
@@ -224,11 +225,9 @@ VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& s
 }
 
 VehicleDescription loadVehicleUrdf(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw UrdfError(file + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseVehicleUrdf(ss.str(), file);
+  const std::optional<std::string> text = io::readTextFile(file);
+  if (!text) throw UrdfError(file + ": cannot open file");
+  return parseVehicleUrdf(*text, file);
 }
 
 }  // namespace mobidock::sim

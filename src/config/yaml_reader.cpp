@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/config/yaml_reader.hpp"
 
+#include "mobidock/io/text_file.hpp"
+
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace mobidock::config {
 
@@ -31,11 +31,9 @@ MapReader MapReader::fromString(const std::string& text, const std::string& sour
 }
 
 MapReader MapReader::fromFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return fromString(ss.str(), file);
+  const std::optional<std::string> text = io::readTextFile(file);
+  if (!text) throw ConfigError(file + ": cannot open file");
+  return fromString(*text, file);
 }
 
 void MapReader::fail(const std::string& key, const std::string& what) const {
