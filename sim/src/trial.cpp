@@ -189,8 +189,9 @@ bool Trial::step() {
   updateTauvCommand(t_);
 
   bool contact = false;
+  geo::KinematicState ds_k = ds_->kinematics(), tauv_k = tauv_->kinematics();
   for (int k = 0; k < substeps_; ++k) {
-    const ContactReport c = contact_->update(ds_->kinematics(), tauv_->kinematics());
+    const ContactReport c = contact_->update(ds_k, tauv_k);
     if (c.in_contact) {
       contact = true;
       ++result_.contacts;
@@ -199,12 +200,14 @@ bool Trial::step() {
     ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body);
     tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body);
     t_ += dt_p;
-    sensors_->sample(t_, ds_->kinematics(), tauv_->kinematics(), *bus_);
+    ds_k = ds_->kinematics();  // once per substep: sensors now, contact at the next substep
+    tauv_k = tauv_->kinematics();
+    sensors_->sample(t_, ds_k, tauv_k, *bus_);
   }
 
   sample_.t_s = t_;
-  sample_.ds = ds_->kinematics();
-  sample_.tauv = tauv_->kinematics();
+  sample_.ds = ds_k;
+  sample_.tauv = tauv_k;
   sample_.guidance = g;
   sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, guidance::DockingMetricParams{});
   sample_.max_thrust_fraction = frac;
