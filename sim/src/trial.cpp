@@ -180,7 +180,8 @@ bool Trial::step() {
 
   const guidance::GuidanceOutput g = guidance_.step(ds_odom, tauv_odom, dt_c);
   if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
-  // Water-relative velocity: a DVL water track (truth here, like the rest of the odometry).
+  // Water-relative velocity as a DVL water track gives it: the DS's own velocity (its
+  // navigation fix under ukf odometry) less the current, which the simulation knows.
   const Vec3 v_water = ds_odom.twist.linear - scenario_.current.velocity(t_);
   const auto f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
   ds_->commandThrusters(f.data(), 8);
@@ -189,7 +190,7 @@ bool Trial::step() {
   updateTauvCommand(t_);
 
   bool contact = false;
-  geo::KinematicState ds_k = ds_->kinematics(), tauv_k = tauv_->kinematics();
+  geo::KinematicState ds_k = ds_true, tauv_k = tauv_true;  // nothing has moved since
   for (int k = 0; k < substeps_; ++k) {
     const ContactReport c = contact_->update(ds_k, tauv_k);
     if (c.in_contact) {
