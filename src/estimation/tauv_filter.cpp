@@ -70,7 +70,6 @@ struct Snapshot {
 struct DsPose {
   double t = 0.0;
   geo::Pose pose;
-  double sigma_m = 0.0, sigma_rad = 0.0;
 };
 
 template <int M>
@@ -104,6 +103,9 @@ Status TauvFilterParams::validate() const {
                           pos("init_rate_sigma_radps", init_rate_sigma_radps), pos("plan_speed_sigma_mps", plan_speed_sigma_mps),
                           pos("plan_depth_sigma_m", plan_depth_sigma_m)}) {
     if (!s) return s;
+  }
+  if (!(ds_position_sigma_m >= 0.0 && std::isfinite(ds_position_sigma_m))) {
+    return Status::invalid("filter.ds_position_sigma_m must be >= 0, got " + std::to_string(ds_position_sigma_m));
   }
   if (!(gate_probability > 0.5 && gate_probability < 1.0))
     return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + std::to_string(gate_probability));
@@ -253,7 +255,7 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
       const V3 z(r * ce * ca, r * ce * sa, r * se);
       Eigen::Matrix3d J;  // d(x,y,z)/d(r,az,el)
       J << ce * ca, -r * ce * sa, -r * se * ca, ce * sa, r * ce * ca, -r * se * sa, se, 0.0, r * ce;
-      const double ds_sigma = 0.02;  // DS position uncertainty folded into the fix
+      const double ds_sigma = im.p.ds_position_sigma_m;  // DS position uncertainty folded into the fix
       const double sr = std::max(m.position_sigma_m, 1e-3), sb = std::max(m.angle_sigma_rad, 1e-5);
       const Eigen::Matrix3d R = J * Eigen::Vector3d(sr * sr, sb * sb, sb * sb).asDiagonal() * J.transpose() +
                                 ds_sigma * ds_sigma * Eigen::Matrix3d::Identity();
@@ -329,7 +331,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
   if (m.kind == MeasurementKind::kDsNavigation) {
     // Keep the DS poses in time order (they arrive in order; an old one is dropped).
     if (im.ds.size() > 0 && m.t_valid_s <= im.ds[im.ds.size() - 1].t) return FuseStatus::kStored;
-    im.ds.pushBack(DsPose{m.t_valid_s, m.pose, m.position_sigma_m, m.angle_sigma_rad});
+    im.ds.pushBack(DsPose{m.t_valid_s, m.pose});
     return FuseStatus::kStored;
   }
   if (m.t_valid_s < t_ - im.p.history_s) return count(m.kind, FuseStatus::kTooOld);

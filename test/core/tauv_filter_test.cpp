@@ -379,6 +379,9 @@ TEST(TauvFilter, RejectsBadParameters) {
   p = baseParams();
   p.history_s = 1000.0;
   EXPECT_FALSE(f.configure(p, ltp));
+  p = baseParams();
+  p.ds_position_sigma_m = -0.01;
+  EXPECT_NE(f.configure(p, ltp).message().find("filter.ds_position_sigma_m"), std::string::npos);
   EXPECT_EQ(f.fuse(Measurement{}), FuseStatus::kNotConfigured);
 }
 

@@ -68,6 +68,7 @@ struct TauvFilterParams {
   geo::Pose ds_camera;                 ///< T_ds_from_camera
   Vec3 tauv_transponder = Vec3::Zero();///< TAUV USBL transponder in the TAUV frame
   geo::Pose tauv_marker;               ///< T_tauv_from_marker
+  double ds_position_sigma_m = 0.02;   ///< DS pose uncertainty folded into each USBL fix [m]
   // The plan: prior and pseudo-measurement.
   PlannedCourse plan;
   double init_position_sigma_m = 5.0;
