@@ -17,11 +17,17 @@ Status SensorParams::validate() const {
   auto sigma = [](const char* name, double s) {
     return (s >= 0.0 && std::isfinite(s)) ? Status::ok() : Status::invalid(std::string("sensors.") + name + " must be >= 0, got " + std::to_string(s));
   };
+  // Angles are held in radians but keyed and reported in degrees, as in the YAML.
+  auto sigmaDeg = [&sigma](const char* name, double rad) { return sigma(name, geo::radToDeg(rad)); };
   for (const Status& s : {rate("ds_nav", ds_nav.rate_hz), rate("usbl", usbl.rate_hz), rate("telemetry", telemetry.rate_hz), rate("marker", marker.rate_hz),
                           sigma("ds_nav.position_sigma_m", ds_nav.position_sigma_m),
                           sigma("ds_nav.position_white_sigma_m", ds_nav.position_white_sigma_m), sigma("usbl.range_sigma_m", usbl.range_sigma_m),
-                          sigma("usbl.bearing_sigma_deg", usbl.bearing_sigma_rad), sigma("telemetry.position_sigma_m", telemetry.position_sigma_m),
-                          sigma("marker.sigma_m", marker.sigma_m), sigma("marker.angle_sigma_deg", marker.angle_sigma_rad)}) {
+                          sigma("ds_nav.velocity_sigma_mps", ds_nav.velocity_sigma_mps),
+                          sigmaDeg("ds_nav.attitude_sigma_deg", ds_nav.attitude_sigma_rad),
+                          sigmaDeg("usbl.bearing_sigma_deg", usbl.bearing_sigma_rad), sigma("telemetry.position_sigma_m", telemetry.position_sigma_m),
+                          sigma("telemetry.velocity_sigma_mps", telemetry.velocity_sigma_mps),
+                          sigmaDeg("telemetry.attitude_sigma_deg", telemetry.attitude_sigma_rad),
+                          sigma("marker.sigma_m", marker.sigma_m), sigmaDeg("marker.angle_sigma_deg", marker.angle_sigma_rad)}) {
     if (!s) return s;
   }
   if (!(ds_nav.position_tau_s > 0.0 && std::isfinite(ds_nav.position_tau_s)))
@@ -148,7 +154,6 @@ void SensorSuite::sample(double t, const geo::KinematicState& ds, const geo::Kin
     const double max_range = std::min(p_.marker.max_range_m, p_.marker.visibility_m);
     const bool in_fov = pc.z() > 0.0 && std::atan2(std::hypot(pc.x(), pc.y()), pc.z()) <= p_.marker.half_fov_rad;
     if (range <= max_range && in_fov) {
-      ++marker_seen_;
       Measurement m;
       m.kind = MeasurementKind::kMarker;
       m.t_valid_s = t;

@@ -55,6 +55,8 @@ TEST(Scenario, MalformedFilesGiveClearErrors) {
   expectContains(errorOf("name: x\nguidance: {close_range: lqr}\n"), "'guidance.close_range' = 'lqr'");
   expectContains(errorOf("name: x\nsensors: {usbl: {rate_hz: 0}}\n"), "sensors.usbl.rate_hz");
   expectContains(errorOf("name: x\nsensors: {usbl: {latency_s: -1}}\n"), "latency_s");
+  expectContains(errorOf("name: x\nsensors: {usbl: {bearing_sigma_deg: -0.5}}\n"), "usbl.bearing_sigma_deg must be >= 0, got -0.5");
+  expectContains(errorOf("name: x\nsensors: {telemetry: {velocity_sigma_mps: -1}}\n"), "telemetry.velocity_sigma_mps");
   expectContains(errorOf("name: x\ncurrent: {north_mps: .nan}\n"), "current.north_mps");
   expectContains(errorOf("name: x\nsimulation: {physics_dt_s: 0.01, control_dt_s: 0.015}\n"), "whole multiple");
   expectContains(errorOf("name: x\ntauv: {speed_mps: 0.9, speed_profile: {min_mps: 0.2, max_mps: 0.7}}\n"), "inside the speed_profile");

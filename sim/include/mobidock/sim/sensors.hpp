@@ -83,8 +83,6 @@ class SensorSuite {
   /// Samples every sensor that is due at time t into the bus.
   void sample(double t, const geo::KinematicState& ds, const geo::KinematicState& tauv, comms::MeasurementBus& bus);
 
-  int markerVisibleCount() const { return marker_seen_; }
-
  private:
   double gauss(double sigma) { return sigma > 0.0 ? sigma * normal_(rng_) : 0.0; }
   double uniform() { return uniform_(rng_); }
@@ -101,7 +99,6 @@ class SensorSuite {
   std::optional<Vec3> sv_position_;  // set at the first sample: above the DS, at the surface
   double last_nav_t_ = 0.0;
   Vec3 nav_error_ = Vec3::Zero();  // Gauss-Markov state
-  int marker_seen_ = 0;
 };
 
 }  // namespace mobidock::sim
