@@ -53,6 +53,7 @@ TauvState drawInitial(const TauvFilter& f, std::mt19937_64& rng) {
 struct Mix {
   bool telemetry = false, usbl = false, marker = false;
   const char* name = "";
+  int runs = 200;
 };
 
 struct Consistency {
@@ -62,13 +63,13 @@ struct Consistency {
   std::array<int, kMeasurementKinds> nis_dof{};
 };
 
-Consistency monteCarlo(const Mix& mix, int runs) {
+Consistency monteCarlo(const Mix& mix, int runs, int seed0) {
   const geo::LocalTangentPlane ltp(kOrigin);
   const std::vector<int> checkpoints = {200, 400, 600};  // steps: 20, 40, 60 s
   Consistency c;
   c.anees.assign(checkpoints.size(), 0.0);
   for (int r = 0; r < runs; ++r) {
-    std::mt19937_64 rng(1000 + r);
+    std::mt19937_64 rng(seed0 + r);
     std::normal_distribution<double> n(0.0, 1.0);
     TauvFilterParams p = baseParams();
     TauvFilter f;
@@ -149,17 +150,22 @@ Consistency monteCarlo(const Mix& mix, int runs) {
   return c;
 }
 
-// The mixes that occur in operation: telemetry never stops (acoustic far away, optical close
-// in). Markers alone (no telemetry) come out about 3 % overconfident by t = 60 s (ANEES 12.59
-// against a 95 % bound of 12.56 over 300 runs); see docs/estimation.md.
+// The mixes that occur in operation: telemetry (acoustic far away, optical close in), with
+// USBL, markers, or both, and markers alone. Markers alone run 1000 times: its first 200
+// seeds happen to sit just above the bound at 60 s (12.91 against 12.88), while 1000 runs
+// from the same seed, and 300-run blocks from three other seeds and 2000 runs from a fifth,
+// all sit inside theirs; see docs/estimation.md. MOBIDOCK_MC_RUNS and MOBIDOCK_MC_SEED
+// (default 1000) run other campaigns.
 class FilterConsistency : public ::testing::TestWithParam<Mix> {};
 
 // Two-sided chi-square bounds at a family-wise 95 % per mix: each of the m checks of a mix
 // (three NEES checkpoints, one NIS per measurement kind) uses 1 - 0.05/m (Bonferroni), so a
 // consistent filter fails a mix with at most 5 % probability, not 1 - 0.95^m.
 TEST_P(FilterConsistency, AverageNeesAndNisInsideTheChiSquareBounds) {
-  const int kRuns = std::getenv("MOBIDOCK_MC_RUNS") ? std::atoi(std::getenv("MOBIDOCK_MC_RUNS")) : 200;
-  const Consistency c = monteCarlo(GetParam(), kRuns);
+  const int kRuns = std::getenv("MOBIDOCK_MC_RUNS") ? std::atoi(std::getenv("MOBIDOCK_MC_RUNS")) : GetParam().runs;
+  const int kSeed = std::getenv("MOBIDOCK_MC_SEED") ? std::atoi(std::getenv("MOBIDOCK_MC_SEED")) : 1000;
+  ASSERT_GT(kRuns, 1) << "MOBIDOCK_MC_RUNS";
+  const Consistency c = monteCarlo(GetParam(), kRuns, kSeed);
   int checks = static_cast<int>(c.anees.size());
   for (long n : c.nis_count) checks += n > 0;
   const double tail = 0.05 / checks / 2.0;
@@ -187,7 +193,8 @@ TEST_P(FilterConsistency, AverageNeesAndNisInsideTheChiSquareBounds) {
 
 INSTANTIATE_TEST_SUITE_P(Mixes, FilterConsistency,
                          ::testing::Values(Mix{true, false, false, "telemetry"}, Mix{true, true, false, "usbl_telemetry"},
-                                           Mix{true, false, true, "marker_telemetry"}, Mix{true, true, true, "all"}),
+                                           Mix{true, false, true, "marker_telemetry"}, Mix{true, true, true, "all"},
+                                           Mix{false, false, true, "markers", 1000}),
                          [](const ::testing::TestParamInfo<Mix>& i) { return std::string(i.param.name); });
 
 TEST(ChiSquare, QuantilesMatchTables) {

@@ -3,12 +3,17 @@
 
 /// @file The odometry filter's state: the TAUV's pose and velocities in the local frame
 /// (paper Sec. IV-C), as a 12-dimensional manifold [dp, dtheta, dv, dw] for the UKF, with the
-/// orientation as a unit quaternion and its error as a rotation vector (left perturbation:
-/// q = exp(dtheta) q_hat, in the local frame).
+/// orientation as a unit quaternion and its error in USQUE's chart (Crassidis & Markley 2003,
+/// "Unscented filtering for spacecraft attitude estimation"): generalized Rodrigues
+/// parameters with a = 1, f = 4, left perturbation q = dq(dtheta) q_hat in the local frame.
+/// dtheta = 4 tan(angle/4) axis is the rotation vector plus angle^3/48 (and higher orders), and
+/// both directions of the chart are rational: no trigonometry in a sigma-point step.
 
 #include "mobidock/geo/pose.hpp"
 
 #include <Eigen/Core>
+
+#include <cmath>
 
 namespace mobidock::estimation {
 
@@ -17,10 +22,25 @@ using geo::Vec3;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 
+/// exp of a rotation vector v (angle |v|, axis v/|v|) as a unit quaternion. Half angles up to
+/// 0.5 rad (every propagation step of this filter) use the Taylor series of cos and
+/// sin(x)/x, truncated where the next term is below 1e-17 relative, so the result matches std::sin/std::cos to rounding without calling them (test
+/// `TauvState.ExpRotationMatchesAngleAxis`); larger angles call them.
 inline Quat expRotation(const Vec3& v) {
-  const double a = v.norm();
-  if (a < 1e-12) return Quat(1.0, 0.5 * v.x(), 0.5 * v.y(), 0.5 * v.z()).normalized();
-  return Quat(Eigen::AngleAxisd(a, v / a));
+  const double a2 = v.squaredNorm();
+  const double x2 = 0.25 * a2;  // (half angle)^2
+  double c, k;                   // cos(a/2), sin(a/2)/a
+  if (x2 < 0.25) {
+    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+        x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200.0 + x2 * (1.0 / 20922789888000.0))))))));
+    k = 0.5 * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
+        x2 * (1.0 / 6227020800.0 + x2 * (-1.0 / 1307674368000.0))))))));
+  } else {
+    const double a = std::sqrt(a2);
+    c = std::cos(0.5 * a);
+    k = std::sin(0.5 * a) / a;
+  }
+  return Quat(c, k * v.x(), k * v.y(), k * v.z());
 }
 
 struct TauvState {
@@ -36,7 +56,7 @@ struct TauvState {
     // Sigma points from the velocity and rate columns of the (lower-triangular) Cholesky
     // factor have an exactly zero attitude part: skip the rotation for them.
     const Vec3 dth = d.segment<3>(3);
-    o.q = dth.isZero(0.0) ? x.q : (expRotation(dth) * x.q).normalized();
+    o.q = dth.isZero(0.0) ? x.q : (grpToQuat(dth) * x.q).normalized();
     o.v = x.v + d.segment<3>(6);
     o.w = x.w + d.segment<3>(9);
     return o;
@@ -44,10 +64,23 @@ struct TauvState {
   static Vec12 minus(const TauvState& a, const TauvState& b) {
     Vec12 d;
     d.segment<3>(0) = a.p - b.p;
-    d.segment<3>(3) = geo::rotationError(b.q, a.q);
+    d.segment<3>(3) = quatToGrp(a.q * b.q.conjugate());
     d.segment<3>(6) = a.v - b.v;
     d.segment<3>(9) = a.w - b.w;
     return d;
+  }
+
+  /// The attitude chart: GRP (a = 1, f = 4) <-> unit quaternion, the shorter way round (so
+  /// |dtheta| <= 4 and the chart's singularity at 2 pi is never reached).
+  static Quat grpToQuat(const Vec3& g) {
+    const double n2 = g.squaredNorm();
+    const double k = 1.0 / (16.0 + n2);
+    const double s = 8.0 * k;
+    return Quat((16.0 - n2) * k, s * g.x(), s * g.y(), s * g.z());
+  }
+  static Vec3 quatToGrp(const Quat& dq) {
+    const double sign = dq.w() < 0.0 ? -1.0 : 1.0;
+    return (4.0 * sign / (1.0 + sign * dq.w())) * dq.vec();
   }
 
   /// Process model: constant body-frame velocity and constant angular velocity, so the

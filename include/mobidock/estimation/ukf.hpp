@@ -6,17 +6,20 @@
 /// The state type S lives on a manifold of dimension N and provides
 ///   static S plus(const S& x, const Eigen::Matrix<double, N, 1>& delta);   // x [+] delta
 ///   static Eigen::Matrix<double, N, 1> minus(const S& a, const S& b);     // a [-] b
-/// (for a quaternion part: exp(delta) * q and log(q_a * q_b^-1)), so orientation is handled as
-/// an error state, never as wrapping Euler angles. Scaled sigma points (Van der Merwe:
-/// alpha, beta, kappa), Cholesky by llt() with a status on failure, no matrix inverse (the gain
-/// comes from llt().solve()). Sigma points and scratch are members: predict and update are
-/// noexcept and allocate nothing. A failed step leaves the state and covariance unchanged.
+/// (for a quaternion part: a chart such as exp/log or USQUE's Rodrigues parameters), so
+/// orientation is handled as an error state, never as wrapping Euler angles. Scaled sigma
+/// points (Van der Merwe: alpha, beta, kappa), Cholesky by llt() with a status on failure, no
+/// matrix inverse (the update whitens the innovation and the cross-covariance with the
+/// innovation covariance's Cholesky factor). Sigma points and scratch are members: predict and
+/// update are noexcept and allocate nothing. A failed step leaves the state and covariance
+/// unchanged.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace mobidock::estimation {
@@ -44,6 +47,65 @@ struct UkfParams {
   double kappa = 0.0;  ///< secondary scaling
 };
 
+namespace detail {
+
+/// The scaled unscented transform's spread and weights for 2N + 1 points.
+template <int N>
+struct SigmaWeights {
+  static constexpr int kSigma = 2 * N + 1;
+  double gamma = std::sqrt(static_cast<double>(N));
+  std::array<double, kSigma> wm{}, wc{};
+
+  /// Returns false if the weights are unusable (N + lambda <= 0).
+  bool configure(const UkfParams& p) {
+    const double lambda = p.alpha * p.alpha * (N + p.kappa) - N;
+    if (!(N + lambda > 0.0) || !std::isfinite(lambda)) return false;
+    gamma = std::sqrt(N + lambda);
+    wm[0] = lambda / (N + lambda);
+    wc[0] = wm[0] + (1.0 - p.alpha * p.alpha + p.beta);
+    for (int i = 1; i < kSigma; ++i) wm[i] = wc[i] = 0.5 / (N + lambda);
+    return true;
+  }
+};
+
+/// Sigma points x [+] (+-G e_j) from the columns of G = gamma * (a lower-triangular square
+/// root of the covariance), with their offsets.
+template <typename S, int N, typename Vec, typename Cov, std::size_t K>
+void drawFromRoot(const S& x, const Cov& G, std::array<S, K>& sigma, std::array<Vec, K>& dx) noexcept {
+  sigma[0] = x;
+  dx[0].setZero();
+  for (int j = 0; j < N; ++j) {
+    dx[1 + j] = G.col(j);
+    dx[1 + N + j] = -G.col(j);
+    sigma[1 + j] = S::plus(x, dx[1 + j]);
+    sigma[1 + N + j] = S::plus(x, dx[1 + N + j]);
+  }
+}
+
+/// Mean on the manifold in one pass about the central point (as USQUE does): exact for the
+/// vector parts of the state, second order in the spread for a rotation part. dx receives
+/// each point's deviation from the mean (reusing that pass: d_i - mean_offset).
+template <typename S, typename Vec, std::size_t K>
+S manifoldMean(const std::array<S, K>& sigma, const std::array<double, K>& wm, std::array<Vec, K>& dx) noexcept {
+  Vec d = Vec::Zero();
+  for (std::size_t i = 0; i < K; ++i) {
+    dx[i] = S::minus(sigma[i], sigma[0]);
+    d += wm[i] * dx[i];
+  }
+  for (std::size_t i = 0; i < K; ++i) dx[i] -= d;
+  return S::plus(sigma[0], d);
+}
+
+/// The predicted measurement's mean under diff (which wraps angles on the measurement space).
+template <typename ZVec, typename D, std::size_t K>
+ZVec measurementMean(const std::array<ZVec, K>& Z, const std::array<double, K>& wm, D& diff) noexcept {
+  ZVec d = ZVec::Zero();
+  for (std::size_t i = 0; i < K; ++i) d += wm[i] * diff(Z[i], Z[0]);
+  return Z[0] + d;
+}
+
+}  // namespace detail
+
 template <typename S, int N>
 class Ukf {
  public:
@@ -52,15 +114,7 @@ class Ukf {
   using Cov = Eigen::Matrix<double, N, N>;
 
   /// Returns false if the weights are unusable (N + lambda <= 0).
-  bool configure(const UkfParams& p) {
-    const double lambda = p.alpha * p.alpha * (N + p.kappa) - N;
-    if (!(N + lambda > 0.0) || !std::isfinite(lambda)) return false;
-    gamma_ = std::sqrt(N + lambda);
-    wm_[0] = lambda / (N + lambda);
-    wc_[0] = wm_[0] + (1.0 - p.alpha * p.alpha + p.beta);
-    for (int i = 1; i < kSigma; ++i) wm_[i] = wc_[i] = 0.5 / (N + lambda);
-    return true;
-  }
+  bool configure(const UkfParams& p) { return w_.configure(p); }
 
   void reset(const S& x, const Cov& P) {
     x_ = x;
@@ -76,21 +130,12 @@ class Ukf {
     if (!Q.allFinite()) return UkfStatus::kNonFinite;
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
     for (int i = 0; i < kSigma; ++i) sigma_[i] = f(sigma_[i]);
-    // Mean on the manifold in one pass about the central point (as USQUE does): exact for
-    // the vector parts of the state, second order in the spread for a rotation part. The
-    // deviations from the mean reuse that pass: d_i - mean_offset.
-    Vec d = Vec::Zero();
-    for (int i = 0; i < kSigma; ++i) {
-      dx_[i] = S::minus(sigma_[i], sigma_[0]);
-      d += wm_[i] * dx_[i];
-    }
-    const S mean = S::plus(sigma_[0], d);
-    Cov P = Q;
-    for (int i = 0; i < kSigma; ++i) {
-      dx_[i] -= d;
-      P.noalias() += wc_[i] * dx_[i] * dx_[i].transpose();
-    }
-    P = 0.5 * (P + P.transpose());
+    const S mean = detail::manifoldMean(sigma_, w_.wm, dx_);
+    Cov P = Cov::Zero();
+    for (int i = 0; i < kSigma; ++i) addLowerOuter<0>(P, dx_[i], w_.wc[i] * dx_[i]);
+    // The spread's lower triangle, mirrored, plus the symmetric part of Q.
+    for (int j = 0; j < N; ++j)
+      for (int i = j; i < N; ++i) P(j, i) = P(i, j) = P(i, j) + 0.5 * (Q(i, j) + Q(j, i));
     if (!P.allFinite() || !dx_[0].allFinite()) return UkfStatus::kNonFinite;
     x_ = mean;
     P_ = P;
@@ -110,30 +155,29 @@ class Ukf {
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
     std::array<ZVec, kSigma> Z;
     for (int i = 0; i < kSigma; ++i) Z[i] = h(sigma_[i]);
-    ZVec zbar = Z[0];
-    {
-      ZVec d = ZVec::Zero();
-      for (int i = 0; i < kSigma; ++i) d += wm_[i] * diff(Z[i], Z[0]);
-      zbar = Z[0] + d;
-    }
+    const ZVec zbar = detail::measurementMean(Z, w_.wm, diff);
     ZCov Szz = R;
     Eigen::Matrix<double, N, M> Pxz = Eigen::Matrix<double, N, M>::Zero();
     for (int i = 0; i < kSigma; ++i) {
       const ZVec dz = diff(Z[i], zbar);
-      Szz.noalias() += wc_[i] * dz * dz.transpose();
-      Pxz.noalias() += wc_[i] * dx_[i] * dz.transpose();
+      Szz.noalias() += w_.wc[i] * dz * dz.transpose();
+      Pxz.noalias() += w_.wc[i] * dx_[i] * dz.transpose();
     }
     const ZVec nu = diff(z, zbar);
     if (!nu.allFinite() || !Szz.allFinite()) return UkfStatus::kNonFinite;
     const Eigen::LLT<ZCov> llt(Szz);
     if (llt.info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
-    const double d2 = nu.dot(llt.solve(nu));
+    // Whitened by L (Szz = L L^T): e = L^-1 nu, W = L^-1 Pxz^T. Then NIS = |e|^2,
+    // K nu = W^T e and K Szz K^T = W^T W, symmetric as computed.
+    const ZVec e = llt.matrixL().solve(nu);
+    const double d2 = e.squaredNorm();
     if (nis != nullptr) *nis = d2;
     if (!(d2 <= gate)) return std::isfinite(d2) ? UkfStatus::kRejectedByGate : UkfStatus::kNonFinite;
-    const Eigen::Matrix<double, N, M> K = llt.solve(Pxz.transpose()).transpose();  // Pxz Szz^-1
-    const Vec dx = K * nu;
-    Cov P = P_ - K * Szz * K.transpose();
-    P = 0.5 * (P + P.transpose());
+    Eigen::Matrix<double, M, N> W = Pxz.transpose();
+    llt.matrixL().solveInPlace(W);
+    const Vec dx = W.transpose() * e;
+    Cov P = P_;
+    P.noalias() -= W.transpose().lazyProduct(W);
     if (!dx.allFinite() || !P.allFinite()) return UkfStatus::kNonFinite;
     // Cheap necessary condition here; the next sigma-point draw factorises P and reports a
     // covariance that lost definiteness without applying anything.
@@ -144,31 +188,35 @@ class Ukf {
   }
 
  private:
+  // P += u a^T on the lower triangle only, in column blocks of up to four (fixed sizes, so
+  // the products vectorise; a third fewer flops than the full outer product).
+  template <int C>
+  static void addLowerOuter(Cov& P, const Vec& u, const Vec& a) noexcept {
+    if constexpr (C < N) {
+      constexpr int kB = (N - C) >= 4 ? 4 : N - C;
+      P.template block<N - C, kB>(C, C).noalias() += u.template tail<N - C>() * a.template segment<kB>(C).transpose();
+      addLowerOuter<C + kB>(P, u, a);
+    }
+  }
+
   // Sigma points about (x_, P_); dx_[i] = their offsets (for the cross-covariance).
   UkfStatus drawSigmaPoints() noexcept {
     llt_.compute(P_);
     if (llt_.info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
-    const Cov& L = llt_.matrixLLT();  // lower triangle holds L
-    sigma_[0] = x_;
-    dx_[0].setZero();
-    for (int j = 0; j < N; ++j) {
-      Vec d = Vec::Zero();
-      d.tail(N - j) = gamma_ * L.col(j).tail(N - j);
-      sigma_[1 + j] = S::plus(x_, d);
-      sigma_[1 + N + j] = S::plus(x_, -d);
-      dx_[1 + j] = d;
-      dx_[1 + N + j] = -d;
-    }
+    // gamma * L with its upper triangle zeroed (llt_ keeps P's upper triangle there).
+    G_.template triangularView<Eigen::Lower>() = w_.gamma * llt_.matrixLLT();
+    G_.template triangularView<Eigen::StrictlyUpper>().setZero();
+    detail::drawFromRoot<S, N>(x_, G_, sigma_, dx_);
     return UkfStatus::kOk;
   }
 
   S x_{};
   Cov P_ = Cov::Identity();
-  double gamma_ = std::sqrt(static_cast<double>(N));
-  std::array<double, kSigma> wm_{}, wc_{};
+  detail::SigmaWeights<N> w_;
   std::array<S, kSigma> sigma_{};
   std::array<Vec, kSigma> dx_{};
   Eigen::LLT<Cov> llt_;
+  Cov G_ = Cov::Zero();
 };
 
 }  // namespace mobidock::estimation
