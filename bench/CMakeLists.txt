@@ -21,3 +21,9 @@ target_compile_options(mobidock_mpc_instances PRIVATE ${MOBIDOCK_WARNINGS} ${MOB
 add_executable(mobidock_ukf_reference ukf_reference.cpp)
 target_link_libraries(mobidock_ukf_reference PRIVATE mobidock::core nlohmann_json::nlohmann_json)
 target_compile_options(mobidock_ukf_reference PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+
+# Plain against square-root UKF on a linear model, both against a long-double Kalman filter:
+# failures and rounding error as the conditioning worsens (docs/estimation.md).
+add_executable(mobidock_ukf_robustness ukf_robustness.cpp)
+target_link_libraries(mobidock_ukf_robustness PRIVATE mobidock::core)
+target_compile_options(mobidock_ukf_robustness PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

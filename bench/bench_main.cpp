@@ -3,6 +3,7 @@
 #include "mpc_sequence.hpp"
 
 #include "mobidock/control/ds_controller.hpp"
+#include "mobidock/estimation/sr_ukf.hpp"
 #include "mobidock/estimation/tauv_state.hpp"
 #include "mobidock/estimation/ukf.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
@@ -80,9 +81,10 @@ BENCHMARK(BM_MpcSolveJointSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveCcsaq)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 // One UKF predict (12-D TAUV state, 25 sigma points) plus one 3-D position update.
-void BM_UkfPredictUpdate(benchmark::State& state) {
+template <typename Filter>
+void ukfPredictUpdate(benchmark::State& state) {
   using namespace estimation;
-  Ukf<TauvState, 12> ukf;
+  Filter ukf;
   if (!ukf.configure(UkfParams{})) state.SkipWithError("configure");
   TauvState x;
   x.v = Vec3(0.5, 0.0, 0.0);
@@ -98,12 +100,16 @@ void BM_UkfPredictUpdate(benchmark::State& state) {
     t += dt;
     ukf.predict([dt](const TauvState& s) { return TauvState::propagate(s, dt); }, Q);
     const Eigen::Vector3d z(0.5 * t, 0.0, 0.0);
-    benchmark::DoNotOptimize(ukf.update<3>([](const TauvState& s) { return Eigen::Vector3d(s.p); },
-                                           [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return Eigen::Vector3d(a - b); },
-                                           z, R, std::numeric_limits<double>::infinity()));
+    benchmark::DoNotOptimize(ukf.template update<3>([](const TauvState& s) { return Eigen::Vector3d(s.p); },
+                                                    [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return Eigen::Vector3d(a - b); },
+                                                    z, R, std::numeric_limits<double>::infinity()));
   }
 }
+void BM_UkfPredictUpdate(benchmark::State& s) { ukfPredictUpdate<estimation::Ukf<estimation::TauvState, 12>>(s); }
 BENCHMARK(BM_UkfPredictUpdate);
+// The same step in the square-root form (docs/estimation.md: what it costs, what it buys).
+void BM_SrUkfPredictUpdate(benchmark::State& s) { ukfPredictUpdate<estimation::SrUkf<estimation::TauvState, 12>>(s); }
+BENCHMARK(BM_SrUkfPredictUpdate);
 
 #ifdef MOBIDOCK_BENCH_SIM
 const std::string kSource = MOBIDOCK_SOURCE_DIR;

@@ -13,6 +13,7 @@ add_executable(mobidock_core_tests
   core/wayline_guidance_test.cpp
   core/realtime_test.cpp
   core/tauv_filter_test.cpp
+  core/ukf_test.cpp
 )
 target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
 target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

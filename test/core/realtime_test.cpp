@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Proves that the real-time steps allocate nothing: a counting global operator new.
 #include "mobidock/control/ds_controller.hpp"
+#include "mobidock/estimation/sr_ukf.hpp"
 #include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 
@@ -110,6 +111,23 @@ TEST(Realtime, OdometryFilterFuseAndPredictAllocateNothing) {
   f.fuse(bad);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_GT(f.counters().replays, 0u);
+}
+
+TEST(Realtime, SquareRootUkfStepsAllocateNothing) {
+  using namespace estimation;
+  SrUkf<TauvState, 12> f;
+  ASSERT_TRUE(f.configure(UkfParams{}));
+  ASSERT_TRUE(f.reset(TauvState{}, Mat12::Identity()));
+  const Mat12 Q = processNoise(0.02, 0.005, 0.1);
+  const auto h = [](const TauvState& s) { return Vec3(s.p); };
+  const auto diff = [](const Vec3& a, const Vec3& b) { return Vec3(a - b); };
+  CountAllocations counter;
+  for (int k = 0; k < 100; ++k) {
+    EXPECT_EQ(f.predict([](const TauvState& s) { return TauvState::propagate(s, 0.1); }, Q), UkfStatus::kOk);
+    EXPECT_EQ(f.update<3>(h, diff, Vec3(0.01 * k, 0, 0), 0.01 * Eigen::Matrix3d::Identity(), 1e9), UkfStatus::kOk);
+  }
+  EXPECT_EQ(f.predict([](const TauvState& s) { return s; }, Mat12::Zero()), UkfStatus::kOk);  // the PSD path
+  EXPECT_EQ(counter.count(), 0);
 }
 
 TEST(Realtime, DsControllerStepAllocatesNothing) {
