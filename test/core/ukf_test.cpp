@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 namespace mobidock::estimation {
 namespace {
@@ -172,14 +173,67 @@ TEST(SrUkf, GateAndBadInputLeaveTheStateUntouched) {
 TEST(TauvState, ExpRotationMatchesAngleAxis) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
-  // Both branches (half angle below and above 0.5 rad) and the tiny-angle end.
-  for (const double angle : {0.0, 1e-9, 1e-4, 0.01, 0.3, 0.99, 1.0, 1.01, 2.5, 3.1}) {
+  // All three branches (half angle below 0.0316 rad, below 0.5 rad, above), both sides of
+  // each boundary, and the tiny-angle end.
+  for (const double angle : {0.0, 1e-9, 1e-4, 0.01, 0.12, 0.1264, 0.1266, 0.13, 0.3, 0.99, 1.0, 1.01, 2.5, 3.1}) {
     for (int i = 0; i < 20; ++i) {
       const Vec3 axis = Vec3(n(rng), n(rng), n(rng)).normalized();
       const Quat ref(Eigen::AngleAxisd(angle, axis));
       const Quat q = expRotation(angle * axis);
-      EXPECT_LT((q.coeffs() - ref.coeffs()).norm(), 4e-16) << "angle " << angle;
+      // A few units in the last place: the two compute different (equal) expressions.
+      EXPECT_LT((q.coeffs() - ref.coeffs()).norm(), 1e-15) << "angle " << angle;
       EXPECT_NEAR(q.squaredNorm(), 1.0, 4e-16) << "angle " << angle;
+    }
+  }
+}
+
+TauvState randomState(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  TauvState x;
+  x.p = Vec3(n(rng), n(rng), n(rng)) * 10.0;
+  x.q = expRotation(Vec3(n(rng), n(rng), n(rng)));
+  x.v = Vec3(n(rng), n(rng), n(rng));
+  x.w = Vec3(n(rng), n(rng), n(rng)) * 0.3;
+  return x;
+}
+
+// The sigma-point draw's paired form is the same map as two plus() calls.
+TEST(TauvState, PlusPairEqualsPlusOfBothSigns) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const TauvState x = randomState(rng);
+    Vec12 d;
+    for (int k = 0; k < 12; ++k) d(k) = n(rng) * (i % 3 == 0 ? 1.0 : 0.1);
+    if (i % 4 == 1) d.segment<3>(3).setZero();  // the velocity and rate columns' case
+    TauvState a, b;
+    TauvState::plusPair(x, d, a, b);
+    for (const auto& [got, sign] : {std::pair{a, 1.0}, std::pair{b, -1.0}}) {
+      const TauvState want = TauvState::plus(x, sign * d);
+      EXPECT_EQ(got.p, want.p);
+      EXPECT_EQ(got.v, want.v);
+      EXPECT_EQ(got.w, want.w);
+      EXPECT_LT((got.q.coeffs() - want.q.coeffs()).norm(), 1e-15) << i;
+      EXPECT_NEAR(got.q.squaredNorm(), 1.0, 1e-15) << i;
+    }
+  }
+}
+
+// The written-out process model against the same constant turn in Eigen's quaternion algebra.
+TEST(TauvState, PropagateIsTheConstantTurnOfItsDocumentation) {
+  std::mt19937_64 rng(13);
+  for (const double dt : {0.01, 0.1, 1.0, 5.0}) {  // dt |w| from below 0.01 rad to several rad
+    for (int i = 0; i < 50; ++i) {
+      const TauvState x = randomState(rng);
+      const double a = x.w.norm();
+      const Quat half(Eigen::AngleAxisd(0.5 * dt * a, x.w / a));
+      const Quat full = half * half;
+      const TauvState y = TauvState::propagate(x, dt);
+      EXPECT_LT((y.p - (x.p + dt * (half * x.v))).norm(), 1e-13 * (1.0 + dt)) << dt;
+      EXPECT_LT((y.v - full * x.v).norm(), 1e-14) << dt;
+      EXPECT_LT(geo::rotationError(full * x.q, y.q).norm(), 1e-14) << dt;
+      EXPECT_NEAR(y.q.squaredNorm(), 1.0, 1e-15) << dt;
+      EXPECT_EQ(y.w, x.w);
     }
   }
 }

@@ -121,8 +121,8 @@ class SrUkf {
     Cov sqrt_q;
     if (!detail::lowerRootOfPsd<N>(Q, sqrt_q)) return UkfStatus::kNotPositiveDefinite;
     draw();
-    for (int i = 0; i < kSigma; ++i) sigma_[i] = f(sigma_[i]);
-    const S mean = detail::manifoldMean(sigma_, w_.wm, dx_);
+    detail::mapInto(f, sigma_, propagated_);
+    const S mean = detail::manifoldMean(propagated_, w_.wm, dx_);
     // Rows: sqrt(wc_i) dx_i^T for the points with a non-negative weight, then sqrt(Q)^T.
     const bool central_in_qr = w_.wc[0] >= 0.0;
     a_.setZero();
@@ -197,6 +197,7 @@ class SrUkf {
   Cov S_ = Cov::Identity();
   detail::SigmaWeights<N> w_;
   std::array<S, kSigma> sigma_{};
+  std::array<S, kSigma> propagated_{};
   std::array<Vec, kSigma> dx_{};
   Eigen::Matrix<double, 3 * N + 1, N> a_;  // 2N + 1 weighted deviations, then sqrt(Q)^T
   Eigen::HouseholderQR<Eigen::Matrix<double, 3 * N + 1, N>> qr_;

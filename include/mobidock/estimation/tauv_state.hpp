@@ -23,14 +23,18 @@ using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 
 /// exp of a rotation vector v (angle |v|, axis v/|v|) as a unit quaternion. Half angles up to
-/// 0.5 rad (every propagation step of this filter) use the Taylor series of cos and
-/// sin(x)/x, truncated where the next term is below 1e-17 relative, so the result matches std::sin/std::cos to rounding without calling them (test
-/// `TauvState.ExpRotationMatchesAngleAxis`); larger angles call them.
+/// 0.5 rad use the Taylor series of cos and sin(x)/x, four terms below 0.0316 rad (a
+/// propagation step: dt |w| < 0.126 rad) and nine above, each truncated where the next term
+/// is below 3e-17 relative, so the result matches std::sin/std::cos to rounding without
+/// calling them (test `TauvState.ExpRotationMatchesAngleAxis`); larger angles call them.
 inline Quat expRotation(const Vec3& v) {
   const double a2 = v.squaredNorm();
   const double x2 = 0.25 * a2;  // (half angle)^2
   double c, k;                   // cos(a/2), sin(a/2)/a
-  if (x2 < 0.25) {
+  if (x2 < 1e-3) {  // the usual step: four terms, the next below 3e-17 relative
+    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720)));
+    k = 0.5 * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
+  } else if (x2 < 0.25) {
     c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
         x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200.0 + x2 * (1.0 / 20922789888000.0))))))));
     k = 0.5 * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
@@ -46,7 +50,8 @@ inline Quat expRotation(const Vec3& v) {
 struct TauvState {
   static constexpr int kDim = 12;
   Vec3 p = Vec3::Zero();          ///< CG position, local [m]
-  Quat q = Quat::Identity();      ///< q_local_from_tauv
+  Quat q = Quat::Identity();      ///< q_local_from_tauv, unit (plusPair and propagate renormalise
+                                  ///< by one Newton step, exact only for unit inputs; plus normalises)
   Vec3 v = Vec3::Zero();          ///< CG velocity, local [m/s]
   Vec3 w = Vec3::Zero();          ///< angular velocity, local [rad/s]
 
@@ -60,6 +65,34 @@ struct TauvState {
     o.v = x.v + d.segment<3>(6);
     o.w = x.w + d.segment<3>(9);
     return o;
+  }
+  /// a = x [+] d and b = x [+] (-d) in one go, for the symmetric sigma-point pairs: the two
+  /// attitude perturbations are each other's inverse, (c, u) and (c, -u), so they share one
+  /// chart evaluation and the terms of the quaternion product dq q = (c w - u.v, c v + w u + u x v).
+  static void plusPair(const TauvState& x, const Vec12& d, TauvState& a, TauvState& b) {
+    a.p = x.p + d.segment<3>(0);
+    b.p = x.p - d.segment<3>(0);
+    a.v = x.v + d.segment<3>(6);
+    b.v = x.v - d.segment<3>(6);
+    a.w = x.w + d.segment<3>(9);
+    b.w = x.w - d.segment<3>(9);
+    const Vec3 dth = d.segment<3>(3);
+    if (dth.isZero(0.0)) {
+      a.q = b.q = x.q;
+      return;
+    }
+    const Quat dq = grpToQuat(dth);
+    const Vec3 qv = x.q.vec(), u = dq.vec();
+    const double s = dq.w() * x.q.w(), t = u.dot(qv);
+    const Vec3 cv = dq.w() * qv, r = x.q.w() * u + u.cross(qv);
+    // Both products are unit to rounding (unit factors): one Newton step renormalises them
+    // exactly to rounding, in registers, without a square root or a division.
+    const double wa = s - t, wb = s + t;
+    const Vec3 va = cv + r, vb = cv - r;
+    const double ka = 0.5 * (3.0 - (wa * wa + va.squaredNorm()));
+    const double kb = 0.5 * (3.0 - (wb * wb + vb.squaredNorm()));
+    a.q = Quat(ka * wa, ka * va.x(), ka * va.y(), ka * va.z());
+    b.q = Quat(kb * wb, kb * vb.x(), kb * vb.y(), kb * vb.z());
   }
   static Vec12 minus(const TauvState& a, const TauvState& b) {
     Vec12 d;
@@ -86,12 +119,30 @@ struct TauvState {
   /// Process model: constant body-frame velocity and constant angular velocity, so the
   /// velocity turns with the vehicle (a constant turn is exact to second order).
   static TauvState propagate(const TauvState& x, double dt) {
-    TauvState o = x;
+    // The half-step rotation (c, e) = exp(dt w / 2), written out on 3-vectors rather than with
+    // Quaternion products: those store scalars and reload them as packets, a forwarding stall
+    // per product. R(c, e) u = u + 2 e x (c u + e x u) rotates u.
     const Quat half = expRotation(0.5 * dt * x.w);
-    const Quat full = half * half;
-    o.p = x.p + dt * (half * x.v);
-    o.v = full * x.v;
-    o.q = (full * x.q).normalized();
+    const double c = half.w();
+    const Vec3 e = half.vec();
+    const auto rotate = [&](const Vec3& u) -> Vec3 { return u + 2.0 * e.cross(c * u + e.cross(u)); };
+    const Vec3 hv = rotate(x.v);
+    // The full step (c^2 - e.e, 2 c e), applied on the left of q, then renormalised by one
+    // Newton step (both factors are unit to rounding, so it is exact to rounding).
+    const double fw = c * c - e.squaredNorm();
+    const Vec3 fv = 2.0 * c * e;
+    const Vec3 qv = x.q.vec();
+    const double qw = x.q.w();
+    double w = fw * qw - fv.dot(qv);
+    Vec3 u = fw * qv + qw * fv + fv.cross(qv);
+    const double renorm = 0.5 * (3.0 - (w * w + u.squaredNorm()));
+    w *= renorm;
+    u *= renorm;
+    TauvState o;
+    o.p = x.p + dt * hv;
+    o.q = Quat(w, u.x(), u.y(), u.z());
+    o.v = rotate(hv);
+    o.w = x.w;
     return o;
   }
 

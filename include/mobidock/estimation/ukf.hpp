@@ -21,6 +21,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <new>
+#include <type_traits>
+#include <utility>
 
 namespace mobidock::estimation {
 
@@ -68,6 +71,15 @@ struct SigmaWeights {
   }
 };
 
+/// True if S offers plusPair(x, d, a, b): a = x [+] d and b = x [+] (-d) in one call, cheaper
+/// than two plus() calls (optional; the symmetric sigma points come in such pairs).
+template <typename S, typename Vec, typename = void>
+struct HasPlusPair : std::false_type {};
+template <typename S, typename Vec>
+struct HasPlusPair<S, Vec, std::void_t<decltype(S::plusPair(std::declval<const S&>(), std::declval<const Vec&>(),
+                                                            std::declval<S&>(), std::declval<S&>()))>>
+    : std::true_type {};
+
 /// Sigma points x [+] (+-G e_j) from the columns of G = gamma * (a lower-triangular square
 /// root of the covariance), with their offsets.
 template <typename S, int N, typename Vec, typename Cov, std::size_t K>
@@ -77,9 +89,26 @@ void drawFromRoot(const S& x, const Cov& G, std::array<S, K>& sigma, std::array<
   for (int j = 0; j < N; ++j) {
     dx[1 + j] = G.col(j);
     dx[1 + N + j] = -G.col(j);
-    sigma[1 + j] = S::plus(x, dx[1 + j]);
-    sigma[1 + N + j] = S::plus(x, dx[1 + N + j]);
   }
+  // A second pass, so the offsets are read back after their stores have left the store
+  // buffer (reading one right after writing it stalled on store-to-load forwarding).
+  for (int j = 0; j < N; ++j) {
+    if constexpr (HasPlusPair<S, Vec>::value) {
+      S::plusPair(x, dx[1 + j], sigma[1 + j], sigma[1 + N + j]);
+    } else {
+      sigma[1 + j] = S::plus(x, dx[1 + j]);
+      sigma[1 + N + j] = S::plus(x, dx[1 + N + j]);
+    }
+  }
+}
+
+/// to[i] = f(from[i]), each result built in place: f's return value is constructed straight
+/// into to[i] (guaranteed elision), where an assignment would copy a temporary whose stores
+/// are still in flight (a store-to-load forwarding stall per point, measured).
+template <typename S, typename F, std::size_t K>
+void mapInto(F& f, const std::array<S, K>& from, std::array<S, K>& to) noexcept {
+  static_assert(std::is_trivially_destructible_v<S>, "the state type must be trivially destructible");
+  for (std::size_t i = 0; i < K; ++i) ::new (static_cast<void*>(&to[i])) S(f(from[i]));
 }
 
 /// Mean on the manifold in one pass about the central point (as USQUE does): exact for the
@@ -87,11 +116,10 @@ void drawFromRoot(const S& x, const Cov& G, std::array<S, K>& sigma, std::array<
 /// each point's deviation from the mean (reusing that pass: d_i - mean_offset).
 template <typename S, typename Vec, std::size_t K>
 S manifoldMean(const std::array<S, K>& sigma, const std::array<double, K>& wm, std::array<Vec, K>& dx) noexcept {
+  // Separate passes (see drawFromRoot): each chart difference is read well after its store.
+  for (std::size_t i = 0; i < K; ++i) dx[i] = S::minus(sigma[i], sigma[0]);
   Vec d = Vec::Zero();
-  for (std::size_t i = 0; i < K; ++i) {
-    dx[i] = S::minus(sigma[i], sigma[0]);
-    d += wm[i] * dx[i];
-  }
+  for (std::size_t i = 0; i < K; ++i) d += wm[i] * dx[i];
   for (std::size_t i = 0; i < K; ++i) dx[i] -= d;
   return S::plus(sigma[0], d);
 }
@@ -129,8 +157,8 @@ class Ukf {
   UkfStatus predict(F&& f, const Cov& Q) noexcept {
     if (!Q.allFinite()) return UkfStatus::kNonFinite;
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
-    for (int i = 0; i < kSigma; ++i) sigma_[i] = f(sigma_[i]);
-    const S mean = detail::manifoldMean(sigma_, w_.wm, dx_);
+    detail::mapInto(f, sigma_, propagated_);
+    const S mean = detail::manifoldMean(propagated_, w_.wm, dx_);
     Cov P = Cov::Zero();
     for (int i = 0; i < kSigma; ++i) addLowerOuter<0>(P, dx_[i], w_.wc[i] * dx_[i]);
     // The spread's lower triangle, mirrored, plus the symmetric part of Q.
@@ -173,11 +201,17 @@ class Ukf {
     const double d2 = e.squaredNorm();
     if (nis != nullptr) *nis = d2;
     if (!(d2 <= gate)) return std::isfinite(d2) ? UkfStatus::kRejectedByGate : UkfStatus::kNonFinite;
-    Eigen::Matrix<double, M, N> W = Pxz.transpose();
-    llt.matrixL().solveInPlace(W);
-    const Vec dx = W.transpose() * e;
+    // Wt = W^T = Pxz L^-T by forward substitution on Wt's contiguous columns (Eigen's
+    // matrix-right-hand-side triangular solve takes its general, dynamic-size path here).
+    const ZCov& L = llt.matrixLLT();
+    Eigen::Matrix<double, N, M> Wt = Pxz;
+    for (int r = 0; r < M; ++r) {
+      for (int k = 0; k < r; ++k) Wt.col(r) -= L(r, k) * Wt.col(k);
+      Wt.col(r) /= L(r, r);
+    }
+    const Vec dx = Wt * e;
     Cov P = P_;
-    P.noalias() -= W.transpose().lazyProduct(W);
+    P.noalias() -= Wt.lazyProduct(Wt.transpose());
     if (!dx.allFinite() || !P.allFinite()) return UkfStatus::kNonFinite;
     // Cheap necessary condition here; the next sigma-point draw factorises P and reports a
     // covariance that lost definiteness without applying anything.
@@ -214,6 +248,7 @@ class Ukf {
   Cov P_ = Cov::Identity();
   detail::SigmaWeights<N> w_;
   std::array<S, kSigma> sigma_{};
+  std::array<S, kSigma> propagated_{};
   std::array<Vec, kSigma> dx_{};
   Eigen::LLT<Cov> llt_;
   Cov G_ = Cov::Zero();
