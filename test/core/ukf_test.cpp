@@ -133,6 +133,12 @@ void expectGateAndBadInputLeaveTheStateUntouched() {
   EXPECT_NEAR(nis, 50.0, 1e-9);
   EXPECT_EQ(ukf.template update<2>(h, diff, V2(std::nan(""), 0.0), M2::Identity(), kInf), UkfStatus::kNonFinite);
   EXPECT_EQ(ukf.template update<2>(h, diff, V2::Zero(), -4.0 * M2::Identity(), kInf), UkfStatus::kNotPositiveDefinite);
+  // An indefinite R is refused even where the innovation covariance P_zz + R would still be
+  // positive definite (here I - 0.5 I): it is not a noise model.
+  EXPECT_EQ(ukf.template update<2>(h, diff, V2::Zero(), -0.5 * M2::Identity(), kInf), UkfStatus::kNotPositiveDefinite);
+  M2 r_indefinite;
+  r_indefinite << 0.1, 0.2, 0.2, 0.1;  // eigenvalues 0.3 and -0.1
+  EXPECT_EQ(ukf.template update<2>(h, diff, V2::Zero(), r_indefinite, kInf), UkfStatus::kNotPositiveDefinite);
   M4 q_bad = M4::Zero();
   q_bad(2, 2) = kInf;
   EXPECT_EQ(ukf.predict([](const S4& s) { return s; }, q_bad), UkfStatus::kNonFinite);

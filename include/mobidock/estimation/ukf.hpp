@@ -16,7 +16,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -70,6 +72,19 @@ struct SigmaWeights {
     return true;
   }
 };
+
+/// True if the symmetric part of A is positive semi-definite (to 1e-12 of its largest
+/// eigenvalue): one Cholesky factorisation when it is definite (the usual case), else an
+/// eigen-decomposition.
+template <int Nn>
+bool isPositiveSemiDefinite(const Eigen::Matrix<double, Nn, Nn>& A) noexcept {
+  using M = Eigen::Matrix<double, Nn, Nn>;
+  const M As = 0.5 * (A + A.transpose());
+  if (Eigen::LLT<M>(As).info() == Eigen::Success) return true;
+  const Eigen::SelfAdjointEigenSolver<M> es(As, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) return false;
+  return es.eigenvalues().minCoeff() >= -1e-12 * std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+}
 
 /// True if S offers plusPair(x, d, a, b): a = x [+] d and b = x [+] (-d) in one call, cheaper
 /// than two plus() calls (optional; the symmetric sigma points come in such pairs).
@@ -153,6 +168,10 @@ class Ukf {
   const Cov& covariance() const { return P_; }
 
   /// x <- f(x) for every sigma point, P <- spread + Q. f: S(const S&). Real-time safe.
+  /// Q must be positive semi-definite; it is not checked here (an N x N factorisation per step,
+  /// a tenth of it, for a matrix that rarely changes): check it once where it is built, as
+  /// TauvFilter does through its validated noise parameters. An indefinite Q that leaves P
+  /// indefinite is reported by the next step's factorisation, with nothing applied.
   template <typename F>
   UkfStatus predict(F&& f, const Cov& Q) noexcept {
     if (!Q.allFinite()) return UkfStatus::kNonFinite;
@@ -173,13 +192,16 @@ class Ukf {
   /// Fuses measurement z with noise R. h: Eigen::Matrix<double,M,1>(const S&) predicts it;
   /// diff(a, b) is the residual a - b on the measurement space (wrap angles there).
   /// Rejected (state unchanged) if the normalized innovation squared exceeds `gate`
-  /// (pass infinity to disable). `nis` (optional) receives it. Real-time safe.
+  /// (pass infinity to disable). `nis` (optional) receives it. An R that is not positive
+  /// semi-definite is refused (kNotPositiveDefinite), even if the innovation covariance
+  /// would survive it. Real-time safe.
   template <int M, typename H, typename D>
   UkfStatus update(H&& h, D&& diff, const Eigen::Matrix<double, M, 1>& z, const Eigen::Matrix<double, M, M>& R,
                    double gate, double* nis = nullptr) noexcept {
     using ZVec = Eigen::Matrix<double, M, 1>;
     using ZCov = Eigen::Matrix<double, M, M>;
     if (!z.allFinite() || !R.allFinite()) return UkfStatus::kNonFinite;
+    if (!detail::isPositiveSemiDefinite<M>(R)) return UkfStatus::kNotPositiveDefinite;
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
     std::array<ZVec, kSigma> Z;
     for (int i = 0; i < kSigma; ++i) Z[i] = h(sigma_[i]);
