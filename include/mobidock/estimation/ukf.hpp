@@ -168,8 +168,8 @@ class Ukf {
   const Cov& covariance() const { return P_; }
 
   /// x <- f(x) for every sigma point, P <- spread + Q. f: S(const S&). Real-time safe.
-  /// Q must be positive semi-definite; it is not checked here (an N x N factorisation per step,
-  /// a tenth of it, for a matrix that rarely changes): check it once where it is built, as
+  /// Q must be positive semi-definite; it is not checked here (an N x N factorisation, about a
+  /// tenth of a step's time, for a matrix that rarely changes): check it once where it is built, as
   /// TauvFilter does through its validated noise parameters. An indefinite Q that leaves P
   /// indefinite is reported by the next step's factorisation, with nothing applied.
   template <typename F>
