@@ -21,10 +21,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -64,27 +62,6 @@ bool lowerRootOfGram(const Eigen::Matrix<double, K, Nn>& A, Eigen::HouseholderQR
     if (!(L(j, j) != 0.0) || !std::isfinite(L(j, j))) return false;
     if (L(j, j) < 0.0) L.col(j) = -L.col(j);  // flip a row of R: R^T R unchanged
   }
-  return true;
-}
-
-/// A square root L (L L^T = Q) of a symmetric positive semi-definite matrix: its Cholesky
-/// factor when it is definite, else V sqrt(D) from the eigen-decomposition (either serves as
-/// rows of a stacked QR); false if it has a clearly negative eigenvalue.
-template <int Nn>
-bool lowerRootOfPsd(const Eigen::Matrix<double, Nn, Nn>& Q, Eigen::Matrix<double, Nn, Nn>& L) noexcept {
-  using M = Eigen::Matrix<double, Nn, Nn>;
-  const M Qs = 0.5 * (Q + Q.transpose());
-  const Eigen::LLT<M> llt(Qs);
-  if (llt.info() == Eigen::Success) {
-    L = llt.matrixL();
-    return true;
-  }
-  const Eigen::SelfAdjointEigenSolver<M> es(Qs);
-  if (es.info() != Eigen::Success) return false;
-  const double tol = 1e-12 * std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
-  if (es.eigenvalues().minCoeff() < -tol) return false;
-  // Q = V D V^T = (V sqrt(D)) (V sqrt(D))^T; any square root does for the stacked QR.
-  L = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   return true;
 }
 
@@ -169,18 +146,13 @@ class SrUkf {
     if (!detail::lowerRootOfGram<kSigma + M, M>(b, qr, Sz)) return UkfStatus::kNotPositiveDefinite;
     if (!central_in_qr && !detail::choleskyRankOne(Sz, ZVec(std::sqrt(-w_.wc[0]) * dz0), -1.0))
       return UkfStatus::kNotPositiveDefinite;
-    // Whitened as in Ukf: e = Sz^-1 nu, W = Sz^-1 Pxz^T; P+ = S S^T - W^T W.
-    const auto L = Sz.template triangularView<Eigen::Lower>();
-    const ZVec e = L.solve(nu);
-    const double d2 = e.squaredNorm();
-    if (nis != nullptr) *nis = d2;
-    if (!(d2 <= gate)) return std::isfinite(d2) ? UkfStatus::kRejectedByGate : UkfStatus::kNonFinite;
-    Eigen::Matrix<double, M, N> W = Pxz.transpose();
-    L.solveInPlace(W);
-    const Vec dx = W.transpose() * e;
+    // Whitened as in Ukf; P+ = S S^T - W^T W by M down-dates.
+    Eigen::Matrix<double, N, M> Wt;
+    Vec dx;
+    if (UkfStatus s = detail::whitenedGain<N, M>(Sz, Pxz, nu, gate, nis, Wt, dx); s != UkfStatus::kOk) return s;
     Cov root = S_;
     for (int k = 0; k < M; ++k)
-      if (!detail::choleskyRankOne(root, Vec(W.row(k).transpose()), -1.0)) return UkfStatus::kNotPositiveDefinite;
+      if (!detail::choleskyRankOne(root, Vec(Wt.col(k)), -1.0)) return UkfStatus::kNotPositiveDefinite;
     if (!dx.allFinite() || !root.allFinite()) return UkfStatus::kNonFinite;
     x_ = S::plus(x_, dx);
     S_ = root;

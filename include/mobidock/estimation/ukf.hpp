@@ -73,17 +73,47 @@ struct SigmaWeights {
   }
 };
 
-/// True if the symmetric part of A is positive semi-definite (to 1e-12 of its largest
-/// eigenvalue): one Cholesky factorisation when it is definite (the usual case), else an
-/// eigen-decomposition.
+/// A square root L (L L^T = A) of a symmetric positive semi-definite matrix: its Cholesky
+/// factor when it is definite (the usual case: one factorisation), else V sqrt(D) from the
+/// eigen-decomposition; false if it has an eigenvalue below -1e-12 of the largest.
 template <int Nn>
-bool isPositiveSemiDefinite(const Eigen::Matrix<double, Nn, Nn>& A) noexcept {
+bool lowerRootOfPsd(const Eigen::Matrix<double, Nn, Nn>& A, Eigen::Matrix<double, Nn, Nn>& L) noexcept {
   using M = Eigen::Matrix<double, Nn, Nn>;
   const M As = 0.5 * (A + A.transpose());
-  if (Eigen::LLT<M>(As).info() == Eigen::Success) return true;
-  const Eigen::SelfAdjointEigenSolver<M> es(As, Eigen::EigenvaluesOnly);
+  const Eigen::LLT<M> llt(As);
+  if (llt.info() == Eigen::Success) {
+    L = llt.matrixL();
+    return true;
+  }
+  const Eigen::SelfAdjointEigenSolver<M> es(As);
   if (es.info() != Eigen::Success) return false;
-  return es.eigenvalues().minCoeff() >= -1e-12 * std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+  const double tol = 1e-12 * std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+  if (es.eigenvalues().minCoeff() < -tol) return false;
+  // A = V D V^T = (V sqrt(D)) (V sqrt(D))^T.
+  L = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  return true;
+}
+
+/// The update's gain, whitened by the innovation covariance's Cholesky factor L (only its
+/// lower triangle is read): e = L^-1 nu, NIS = |e|^2 (into `nis` if given), gated; then
+/// Wt = W^T = Pxz L^-T, so K nu = Wt e and K Pzz K^T = Wt Wt^T, symmetric as computed. Wt by
+/// forward substitution on its contiguous columns (Eigen's matrix-right-hand-side triangular
+/// solve takes its general, dynamic-size path here).
+template <int N, int M>
+UkfStatus whitenedGain(const Eigen::Matrix<double, M, M>& L, const Eigen::Matrix<double, N, M>& Pxz,
+                       const Eigen::Matrix<double, M, 1>& nu, double gate, double* nis,
+                       Eigen::Matrix<double, N, M>& Wt, Eigen::Matrix<double, N, 1>& dx) noexcept {
+  const Eigen::Matrix<double, M, 1> e = L.template triangularView<Eigen::Lower>().solve(nu);
+  const double d2 = e.squaredNorm();
+  if (nis != nullptr) *nis = d2;
+  if (!(d2 <= gate)) return std::isfinite(d2) ? UkfStatus::kRejectedByGate : UkfStatus::kNonFinite;
+  Wt = Pxz;
+  for (int r = 0; r < M; ++r) {
+    for (int k = 0; k < r; ++k) Wt.col(r) -= L(r, k) * Wt.col(k);
+    Wt.col(r) /= L(r, r);
+  }
+  dx = Wt * e;
+  return UkfStatus::kOk;
 }
 
 /// True if S offers plusPair(x, d, a, b): a = x [+] d and b = x [+] (-d) in one call, cheaper
@@ -201,7 +231,7 @@ class Ukf {
     using ZVec = Eigen::Matrix<double, M, 1>;
     using ZCov = Eigen::Matrix<double, M, M>;
     if (!z.allFinite() || !R.allFinite()) return UkfStatus::kNonFinite;
-    if (!detail::isPositiveSemiDefinite<M>(R)) return UkfStatus::kNotPositiveDefinite;
+    if (ZCov root_r; !detail::lowerRootOfPsd<M>(R, root_r)) return UkfStatus::kNotPositiveDefinite;
     if (UkfStatus s = drawSigmaPoints(); s != UkfStatus::kOk) return s;
     std::array<ZVec, kSigma> Z;
     for (int i = 0; i < kSigma; ++i) Z[i] = h(sigma_[i]);
@@ -217,21 +247,10 @@ class Ukf {
     if (!nu.allFinite() || !Szz.allFinite()) return UkfStatus::kNonFinite;
     const Eigen::LLT<ZCov> llt(Szz);
     if (llt.info() != Eigen::Success) return UkfStatus::kNotPositiveDefinite;
-    // Whitened by L (Szz = L L^T): e = L^-1 nu, W = L^-1 Pxz^T. Then NIS = |e|^2,
-    // K nu = W^T e and K Szz K^T = W^T W, symmetric as computed.
-    const ZVec e = llt.matrixL().solve(nu);
-    const double d2 = e.squaredNorm();
-    if (nis != nullptr) *nis = d2;
-    if (!(d2 <= gate)) return std::isfinite(d2) ? UkfStatus::kRejectedByGate : UkfStatus::kNonFinite;
-    // Wt = W^T = Pxz L^-T by forward substitution on Wt's contiguous columns (Eigen's
-    // matrix-right-hand-side triangular solve takes its general, dynamic-size path here).
-    const ZCov& L = llt.matrixLLT();
-    Eigen::Matrix<double, N, M> Wt = Pxz;
-    for (int r = 0; r < M; ++r) {
-      for (int k = 0; k < r; ++k) Wt.col(r) -= L(r, k) * Wt.col(k);
-      Wt.col(r) /= L(r, r);
-    }
-    const Vec dx = Wt * e;
+    Eigen::Matrix<double, N, M> Wt;
+    Vec dx;
+    if (UkfStatus s = detail::whitenedGain<N, M>(llt.matrixLLT(), Pxz, nu, gate, nis, Wt, dx); s != UkfStatus::kOk)
+      return s;
     Cov P = P_;
     P.noalias() -= Wt.lazyProduct(Wt.transpose());
     if (!dx.allFinite() || !P.allFinite()) return UkfStatus::kNonFinite;
