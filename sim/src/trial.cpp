@@ -186,7 +186,7 @@ bool Trial::step() {
   const auto f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
   ds_->commandThrusters(f.data(), 8);
   double frac = 0.0;
-  for (int i = 0; i < 8; ++i) frac = std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);
+  for (int i = 0; i < 8; ++i) frac = std::isnan(f(i)) ? f(i) : std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);  // a NaN stays visible
   updateTauvCommand(t_);
 
   bool contact = false;

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 namespace mobidock::control {
 namespace {
@@ -27,9 +30,11 @@ TEST(ThrusterAllocation, ReproducesReachableWrenchesExactly) {
     Vec6 tau;
     tau << 300 * u(rng), 300 * u(rng), 300 * u(rng), 60 * u(rng), 60 * u(rng), 60 * u(rng);
     Vec6 got;
-    const auto f = a.allocate(tau, &got);
+    AllocationStatus st = AllocationStatus::kNumericalFailure;
+    const auto f = a.allocate(tau, &got, &st);
     EXPECT_LT((got - tau).norm(), 1e-6 * (1 + tau.norm()));
     EXPECT_LE(f.cwiseAbs().maxCoeff(), 680.0 + 1e-9);
+    EXPECT_EQ(st, AllocationStatus::kOk) << toString(st);
   }
 }
 
@@ -60,7 +65,132 @@ TEST(ThrusterAllocation, NonFiniteWrenchGivesZeroThrust) {
   ASSERT_TRUE(a.configure(dsThrusters()));
   Vec6 tau = Vec6::Zero();
   tau(2) = std::nan("");
-  EXPECT_TRUE(a.allocate(tau).isZero());
+  AllocationStatus st = AllocationStatus::kOk;
+  EXPECT_TRUE(a.allocate(tau, nullptr, &st).isZero());
+  EXPECT_EQ(st, AllocationStatus::kNonFiniteInput);
+  tau(2) = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(a.allocate(tau, nullptr, &st).isZero());
+  EXPECT_EQ(st, AllocationStatus::kNonFiniteInput);
+  Alloc unconfigured;
+  EXPECT_TRUE(unconfigured.allocate(Vec6::Ones(), nullptr, &st).isZero());
+  EXPECT_EQ(st, AllocationStatus::kNotConfigured);
+}
+
+constexpr double kMax = 680.0;  // [N] every DS thruster, both directions (urdf/ds.urdf)
+constexpr double kBig = std::numeric_limits<double>::max();
+
+void expectFiniteWithinLimits(const Eigen::Matrix<double, 8, 1>& f, const Vec6& tau) {
+  EXPECT_TRUE(f.allFinite()) << "tau = " << tau.transpose() << "\nf = " << f.transpose();
+  EXPECT_LE(f.cwiseAbs().maxCoeff(), kMax) << "tau = " << tau.transpose();
+}
+
+// Issue #10 item 4: a finite but huge wrench gave eight NaN thrusts.
+TEST(ThrusterAllocation, HugeFiniteWrenchesGiveFiniteThrustsWithinLimits) {
+  Alloc a;
+  ASSERT_TRUE(a.configure(dsThrusters()));
+  std::vector<Vec6> cases;
+  for (double m : {1e150, 1e300, kBig, -1e150, -1e300, -kBig}) {
+    cases.push_back(Vec6::Constant(m));
+    for (int j = 0; j < 6; ++j) cases.push_back(m * Vec6::Unit(j));
+  }
+  Vec6 mixed;
+  mixed << kBig, -kBig, 1e300, -1e-300, 1.0, -1e150;
+  cases.push_back(mixed);
+  mixed << -1e200, 3.0, kBig, kBig, -kBig, 0.0;
+  cases.push_back(mixed);
+  for (const Vec6& tau : cases) {
+    Vec6 got;
+    AllocationStatus st = AllocationStatus::kOk;
+    const auto f = a.allocate(tau, &got, &st);
+    expectFiniteWithinLimits(f, tau);
+    EXPECT_TRUE(got.allFinite());
+    EXPECT_EQ(st, AllocationStatus::kSaturated) << tau.transpose();
+  }
+}
+
+// Hand computation for the DS layout (urdf/ds.urdf): the four vertical thrusters (axis +z,
+// at x = +-0.337, y = +-0.613) are the only ones with heave authority and their roll and
+// pitch moments cancel, so the largest pure heave is 4 x 680 = 2720 N with all four at the
+// limit. The horizontal ones (yaw +-45, +-135 deg at x = +-0.438, y = +-0.312) give a pure
+// yaw moment with thrusts (+f, -f, -f, +f): each arm is (0.438 + 0.312) sin 45 deg, so the
+// largest pure yaw moment is 4 x 680 x 0.75 / sqrt(2) = 1442.5 N m. Tolerance 0.05 N or N m:
+// the solve's 1e-9 regularisation leaks a part of the unreachable residual into the other
+// axes (measured: 0.009 N m of pitch at the scaled magnitude).
+TEST(ThrusterAllocation, HugePureHeaveAndYawSaturateAtTheHandComputedLimit) {
+  constexpr double kTol = 0.05;
+  Alloc a;
+  ASSERT_TRUE(a.configure(dsThrusters()));
+  for (double m : {1e6, 1e150, 1e300, kBig}) {
+    for (double sign : {1.0, -1.0}) {
+      Vec6 got;
+      auto f = a.allocate(sign * m * Vec6::Unit(2), &got);
+      Vec6 want = Vec6::Zero();
+      want(2) = sign * 4 * kMax;
+      EXPECT_LT((got - want).norm(), kTol) << "heave " << sign * m << ": " << got.transpose();
+      for (int i = 4; i < 8; ++i) EXPECT_NEAR(f(i), sign * kMax, 1e-9);
+      f = a.allocate(sign * m * Vec6::Unit(5), &got);
+      want.setZero();
+      want(5) = sign * 4 * kMax * 0.75 / std::sqrt(2.0);
+      EXPECT_LT((got - want).norm(), kTol) << "yaw " << sign * m << ": " << got.transpose();
+      for (int i = 0; i < 4; ++i) EXPECT_NEAR(std::abs(f(i)), kMax, 1e-9);
+    }
+  }
+}
+
+// Random directions at magnitudes 1e4 .. 1e308. Checked: finite thrusts within limits; the
+// achieved wrench has a positive component along the requested one (never pushes the other
+// way); and it is the same for every magnitude past saturation: the answer at 1e300 agrees
+// with the plain redistribution at 1e5 x the reachable wrench (below the scaling threshold,
+// so solved unscaled) to 1 % of the reachable wrench: the scaling gives the limit of the
+// unscaled algorithm, not something else.
+TEST(ThrusterAllocation, RandomHugeWrenchesAcrossMagnitudesStayFiniteAndPointTheRightWay) {
+  Alloc a;
+  ASSERT_TRUE(a.configure(dsThrusters()));
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> expo(4.0, 308.0);
+  const double reach = (a.matrix().cwiseAbs() * a.maxThrust()).maxCoeff();
+  int aligned = 0;
+  for (int i = 0; i < 500; ++i) {
+    Vec6 d;
+    for (int j = 0; j < 6; ++j) d(j) = n(rng);
+    d /= d.cwiseAbs().maxCoeff();
+    const double m = std::pow(10.0, expo(rng));
+    const Vec6 tau = d * m;  // |tau_j| <= m < max double
+    Vec6 got;
+    const auto f = a.allocate(tau, &got);
+    expectFiniteWithinLimits(f, tau);
+    if (got.dot(d) > 0.0) ++aligned;
+    Vec6 got_ref;
+    a.allocate(d * (1e5 * reach), &got_ref);
+    Vec6 got_huge;
+    a.allocate(d * 1e300, &got_huge);
+    EXPECT_LT((got_huge - got_ref).cwiseAbs().maxCoeff(), 0.01 * reach) << d.transpose();
+  }
+  EXPECT_EQ(aligned, 500);
+}
+
+TEST(DsController, HugeVelocityGivesFiniteThrustsWithinLimits) {
+  const sim::VehicleDescription v = sim::loadVehicleUrdf(std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/ds.urdf");
+  DsController<8> c;
+  ASSERT_TRUE(c.configure(v.body, dsThrusters()));
+  for (double speed : {1e150, -1e150, 1e100, 1e200}) {
+    geo::KinematicState s;
+    s.pose.orientation = geo::quatFromRpy(0.1, -0.05, 1.0);
+    s.twist.linear = Vec3(speed, 0.3, -0.1);
+    s.twist.angular = Vec3(0.02, 0.01, -0.05);
+    AllocationStatus st = AllocationStatus::kOk;
+    Vec6 tau;
+    const auto f = c.thrusts(s, s.twist.linear, Vec3(0.1, 0, 0), Vec3::Zero(), &tau, &st);
+    expectFiniteWithinLimits(f, tau);
+    EXPECT_TRUE(tau.allFinite());
+    EXPECT_NE(st, AllocationStatus::kOk) << "a wrench from " << speed << " m/s cannot be reachable";
+  }
+  // Navigation velocity sigma of 1e150 in the trial: the water velocity is as large.
+  geo::KinematicState s;
+  AllocationStatus st = AllocationStatus::kOk;
+  const auto f = c.thrusts(s, Vec3(1e150, -1e150, 1e150), Vec3::Zero(), Vec3::Zero(), nullptr, &st);
+  expectFiniteWithinLimits(f, Vec6::Zero());
 }
 
 TEST(ThrusterAllocation, RejectsLayoutsWithoutSixDofAuthority) {

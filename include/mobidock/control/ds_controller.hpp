@@ -49,13 +49,15 @@ class DsController {
            model_.params().added_mass * nu_c_dot;
   }
 
-  /// Thrusts for the command; zero for non-finite input (never NaN out). Real-time safe.
+  /// Thrusts for the command, finite and within limits for every input (zero for a
+  /// non-finite wrench). `status` (optional) gets the allocation's status, for the caller
+  /// to count. Real-time safe.
   typename Allocator::Thrusts thrusts(const geo::KinematicState& ds, const Vec3& v_water_local, const Vec3& acc_local,
-                                      const Vec3& ang_acc_local, Vec6* wrench_out = nullptr) const noexcept {
-    Vec6 tau = wrench(ds, v_water_local, acc_local, ang_acc_local);
-    if (!tau.allFinite()) tau.setZero();
-    if (wrench_out) *wrench_out = tau;
-    return allocator_.allocate(tau);
+                                      const Vec3& ang_acc_local, Vec6* wrench_out = nullptr,
+                                      AllocationStatus* status = nullptr) const noexcept {
+    const Vec6 tau = wrench(ds, v_water_local, acc_local, ang_acc_local);
+    if (wrench_out) *wrench_out = tau.allFinite() ? tau : Vec6::Zero();
+    return allocator_.allocate(tau, nullptr, status);
   }
 
   const Allocator& allocator() const { return allocator_; }

@@ -11,6 +11,16 @@
 /// A reachable wrench is reproduced exactly; an unreachable one degrades by keeping every
 /// thrust within its limits and spending the remaining authority on the residual (least
 /// squares). Fixed sizes: allocation-free and real-time safe.
+///
+/// Any finite wrench gives finite thrusts within limits. A wrench far beyond what the
+/// thrusters can produce (max |tau_j| > kScaleLimit x the largest reachable |tau_j|) is
+/// solved on the same direction scaled down to that magnitude: the saturated answer depends
+/// on the direction only once every round's pseudo-inverse is deep in saturation, so the
+/// result is the limit of the redistribution as |tau| grows (to the precision tested in
+/// allocation_test.cpp). Unscaled, a wrench near 1e300 overflows inside the solve and gave
+/// eight NaN thrusts (a DS velocity of 1e150 m/s makes one through the quadratic damping).
+/// The scaling is continuous at the threshold (factor 1 there). What the caller learns is
+/// the status: kSaturated says the thrusters could not give the wrench asked for.
 
 #include "mobidock/geo/frames.hpp"
 #include "mobidock/status.hpp"
@@ -26,6 +36,26 @@
 
 namespace mobidock::control {
 
+/// What ThrusterAllocator::allocate did; the thrusts are finite and within limits in every case.
+enum class AllocationStatus {
+  kOk,                ///< the wrench is reproduced (to 1e-6 relative; the solve is regularised)
+  kSaturated,         ///< unreachable: thrusts at limits, the residual spent by least squares
+  kNonFiniteInput,    ///< NaN or inf in the wrench: zero thrust
+  kNotConfigured,     ///< configure() has not succeeded: zero thrust
+  kNumericalFailure,  ///< the solve gave a non-finite result: zero thrust
+};
+
+inline const char* toString(AllocationStatus s) {
+  switch (s) {
+    case AllocationStatus::kOk: return "ok";
+    case AllocationStatus::kSaturated: return "saturated";
+    case AllocationStatus::kNonFiniteInput: return "non_finite_input";
+    case AllocationStatus::kNotConfigured: return "not_configured";
+    case AllocationStatus::kNumericalFailure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
 template <int N>
 class ThrusterAllocator {
  public:
@@ -40,7 +70,12 @@ class ThrusterAllocator {
     double max_thrust_n = 1.0;               ///< [N]
   };
 
+  /// A wrench whose largest component exceeds this many times the largest reachable
+  /// component is solved on its direction at that magnitude (see the file comment).
+  static constexpr double kScaleLimit = 1e3;
+
   Status configure(const std::array<Thruster, N>& thrusters) {
+    configured_ = false;
     for (int i = 0; i < N; ++i) {
       const Thruster& t = thrusters[i];
       if (!t.position.allFinite() || !t.axis.allFinite() || std::abs(t.axis.norm() - 1.0) > 1e-6)
@@ -56,22 +91,36 @@ class ThrusterAllocator {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(B_ * B_.transpose());
     if (eig.eigenvalues().minCoeff() < 1e-12 * eig.eigenvalues().maxCoeff())
       return Status::invalid("thruster layout does not span all six degrees of freedom");
+    // Largest reachable |tau_j| is at most sum_i |B_ji| max(|lo_i|, |hi_i|) (triangle inequality).
+    const Thrusts fmax = lo_.cwiseAbs().cwiseMax(hi_.cwiseAbs());
+    const double reach = (B_.cwiseAbs() * fmax).maxCoeff();
+    if (!(reach > 0.0 && std::isfinite(reach))) return Status::invalid("thruster limits must be finite");
+    scale_limit_ = kScaleLimit * reach;
     configured_ = true;
     return Status::ok();
   }
 
-  /// Thrusts for wrench `tau` (body frame [N, N m]); `achieved` (optional) gets B f.
-  /// Non-finite input gives zero thrust. Real-time safe.
-  Thrusts allocate(const Wrench& tau, Wrench* achieved = nullptr) const noexcept {
+  /// Thrusts for wrench `tau` (body frame [N, N m]); `achieved` (optional) gets B f and
+  /// `status` (optional) what happened. The thrusts are finite and within limits for every
+  /// input; non-finite input gives zero thrust. Real-time safe.
+  Thrusts allocate(const Wrench& tau, Wrench* achieved = nullptr, AllocationStatus* status = nullptr) const noexcept {
     Thrusts f = Thrusts::Zero();
-    if (!configured_ || !tau.allFinite()) {
-      if (achieved) achieved->setZero();
+    auto done = [&](AllocationStatus s) {
+      if (s != AllocationStatus::kOk && s != AllocationStatus::kSaturated) f.setZero();
+      if (achieved) *achieved = B_ * f;
+      if (status) *status = s;
       return f;
-    }
+    };
+    if (!configured_) return done(AllocationStatus::kNotConfigured);
+    if (!tau.allFinite()) return done(AllocationStatus::kNonFiniteInput);
+    // Infinity norm: tau.norm() itself overflows for components past 1e154.
+    const double peak = tau.cwiseAbs().maxCoeff();
+    const bool scaled = peak > scale_limit_;
+    const Wrench tau_s = scaled ? Wrench(tau * (scale_limit_ / peak)) : tau;
     Eigen::Matrix<double, N, 1> free = Eigen::Matrix<double, N, 1>::Ones();
     Thrusts fixed = Thrusts::Zero();
     for (int round = 0; round < N; ++round) {
-      const Wrench rem = tau - B_ * fixed;
+      const Wrench rem = tau_s - B_ * fixed;
       const Matrix Bw = B_ * free.asDiagonal();
       Eigen::Matrix<double, 6, 6> A = Bw * B_.transpose();
       A.diagonal().array() += 1e-9 * (1.0 + A.diagonal().maxCoeff());  // keeps it definite when few are free
@@ -88,9 +137,10 @@ class ThrusterAllocator {
       if (!any) break;
       f = fixed + f_free.cwiseProduct(free);  // in case this was the last round
     }
+    if (!f.allFinite()) return done(AllocationStatus::kNumericalFailure);
     f = f.cwiseMax(lo_).cwiseMin(hi_);
-    if (achieved) *achieved = B_ * f;
-    return f;
+    const double residual = (B_ * f - tau_s).cwiseAbs().maxCoeff();
+    return done(scaled || residual > 1e-6 * (1.0 + peak) ? AllocationStatus::kSaturated : AllocationStatus::kOk);
   }
 
   const Matrix& matrix() const { return B_; }
@@ -100,6 +150,7 @@ class ThrusterAllocator {
  private:
   Matrix B_ = Matrix::Zero();
   Thrusts lo_ = Thrusts::Zero(), hi_ = Thrusts::Zero();
+  double scale_limit_ = 0.0;  ///< [N or N m] kScaleLimit x the largest reachable component
   bool configured_ = false;
 };
 
