@@ -12,6 +12,13 @@ void readVec3(const MapReader& m, const std::string& key, geo::Vec3& out) {
   c.read("z", out.z());
 }
 
+void readVec3(const MapReader& m, const std::string& key, geo::Vec3& out, const Range& range) {
+  const MapReader c = m.child(key);
+  c.read("x", out.x(), range);
+  c.read("y", out.y(), range);
+  c.read("z", out.z(), range);
+}
+
 LawType parseLawType(const MapReader& m, const std::string& key, const std::string& value) {
   if (value == "zem") return LawType::kZem;
   if (value == "pid") return LawType::kPid;
@@ -21,14 +28,25 @@ LawType parseLawType(const MapReader& m, const std::string& key, const std::stri
 
 namespace {
 
+// Ranges for the guidance keys whose struct validate() only asks for a finite or a positive
+// value (1e300 passed); the others are bounded there (zem.hpp, escort_pid.hpp, mpc.cpp,
+// attitude.hpp, docking_metric.hpp, wayline_guidance.cpp) and docs/scenarios.md lists all.
+constexpr Range kGain = Range::closed(0.0, 100.0, "");
+constexpr Range kAngularAcc = Range::aboveLow(0.0, 20.0, "rad/s^2");
+constexpr Range kIntegralLimit = Range::closed(0.0, 1000.0, "m s");
+constexpr Range kWeight = Range::closed(0.0, 1e6, "");
+constexpr Range kInputWeight = Range::aboveLow(0.0, 1e6, "");
+constexpr Range kTimeToGo = Range::aboveLow(0.0, 86400.0, "s");
+constexpr Range kWaypointOffset = Range::closed(-1000.0, 1000.0, "m");
+
 void readZem(const MapReader& m, guidance::ZemParams& p) {
   m.read("navigation_constant", p.navigation_constant);
   m.read("closing_speed", p.closing_speed);
   m.read("closing_gain", p.closing_gain);
   m.read("brake_acc", p.brake_acc);
   m.read("min_closing_speed", p.min_closing_speed);
-  m.read("t_go_min", p.t_go_min);
-  m.read("t_go_max", p.t_go_max);
+  m.read("t_go_min", p.t_go_min, kTimeToGo);
+  m.read("t_go_max", p.t_go_max, kTimeToGo);
   m.read("target_acc_feedforward", p.target_acc_feedforward);
   m.read("max_acc", p.max_acc);
 }
@@ -38,16 +56,16 @@ void readPid(const MapReader& m, guidance::EscortPidParams& p) {
   m.read("kp", p.kp);
   m.read("ki", p.ki);
   m.read("kd", p.kd);
-  m.read("integral_limit", p.integral_limit);
+  m.read("integral_limit", p.integral_limit, kIntegralLimit);
   m.read("max_acc", p.max_acc);
 }
 
 void readMpc(const MapReader& m, guidance::MpcParams& p) {
   m.read("horizon", p.horizon);
   m.read("dt", p.dt);
-  m.read("w_dist", p.w_dist);
-  m.read("w_vrel", p.w_vrel);
-  m.read("w_input", p.w_input);
+  m.read("w_dist", p.w_dist, kWeight);
+  m.read("w_vrel", p.w_vrel, kWeight);
+  m.read("w_input", p.w_input, kInputWeight);
   m.read("max_acc", p.max_acc);
   m.read("max_evaluations", p.max_evaluations);
   m.read("ftol_rel", p.ftol_rel);
@@ -63,6 +81,27 @@ void readMpc(const MapReader& m, guidance::MpcParams& p) {
   else m.fail("algorithm", "= '" + alg + "': expected one of slsqp, lbfgs, ccsaq, mma");
 }
 
+// The struct validators name keys as "guidance.waypoints[1]: pid.kp must ..." or
+// "attitude.kp must ...": find that key in the file (the waypoint's own block first, then
+// the shared one) and give its line.
+std::string lineOfMessage(const MapReader& m, std::string msg) {
+  std::string prefix;
+  if (msg.rfind("guidance.", 0) == 0) msg = msg.substr(9);
+  if (msg.rfind("waypoints[", 0) == 0) {
+    const std::size_t colon = msg.find(": ");
+    const std::size_t space = msg.find(' ');
+    if (colon != std::string::npos && colon < space) {
+      prefix = msg.substr(0, colon) + ".";
+      msg = msg.substr(colon + 2);
+    }
+  }
+  const std::string key = msg.substr(0, msg.find(' '));
+  if (!prefix.empty()) {
+    if (std::string l = m.lineOfPath(prefix + key); !l.empty()) return l;
+  }
+  return m.lineOfPath(key);
+}
+
 }  // namespace
 
 guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3& dock_offset_in_tauv,
@@ -72,10 +111,10 @@ guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3&
   m.read("max_angular_acc", g.max_angular_acc);
   m.read("brake_gain", g.brake_gain);
   if (auto a = m.optionalChild("attitude")) {
-    a->read("kp", g.attitude.kp);
-    a->read("kd", g.attitude.kd);
+    a->read("kp", g.attitude.kp, kGain);
+    a->read("kd", g.attitude.kd, kGain);
     a->read("feedforward", g.attitude.feedforward);
-    a->read("max_angular_acc", g.attitude.max_angular_acc);
+    a->read("max_angular_acc", g.attitude.max_angular_acc, kAngularAcc);
   }
   if (auto mt = m.optionalChild("metric")) {
     mt->read("attitude_length_m", g.metric.attitude_length_m);
@@ -85,9 +124,23 @@ guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3&
   guidance::ZemParams zem;
   guidance::EscortPidParams pid;
   guidance::MpcParams mpc;
-  if (auto z = m.optionalChild("zem")) readZem(*z, zem);
-  if (auto p = m.optionalChild("pid")) readPid(*p, pid);
-  if (auto c = m.optionalChild("mpc")) readMpc(*c, mpc);
+  // A block is checked when given, whether or not a waypoint uses its law: a strict loader
+  // rejects a bad value even where it happens to be unused today.
+  auto check = [&m](const Status& s) {
+    if (!s) throw ConfigError(m.source() + ": invalid guidance parameters: " + s.message() + lineOfMessage(m, s.message()));
+  };
+  if (auto z = m.optionalChild("zem")) {
+    readZem(*z, zem);
+    check(zem.validate());
+  }
+  if (auto p = m.optionalChild("pid")) {
+    readPid(*p, pid);
+    check(pid.validate());
+  }
+  if (auto c = m.optionalChild("mpc")) {
+    readMpc(*c, mpc);
+    check(mpc.validate());
+  }
   for (auto& w : g.waypoints) {
     w.zem = zem;
     w.pid = pid;
@@ -102,7 +155,7 @@ guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3&
       w.pid = pid;
       w.mpc = mpc;
       geo::Vec3 off = geo::Vec3::Zero();
-      readVec3(wr, "offset_from_dock", off);
+      readVec3(wr, "offset_from_dock", off, kWaypointOffset);
       w.offset_in_tauv = dock_offset_in_tauv + off;
       wr.require("threshold_m", w.threshold_m);
       std::string law;
@@ -110,13 +163,26 @@ guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3&
       w.law = law == "close_range" ? close_range : parseLawType(wr, "law", law);
       std::string name;
       wr.read("name", name);
-      if (auto z = wr.optionalChild("zem")) readZem(*z, w.zem);
-      if (auto p = wr.optionalChild("pid")) readPid(*p, w.pid);
-      if (auto c = wr.optionalChild("mpc")) readMpc(*c, w.mpc);
+      const std::string where = wr.path() + ": ";
+      auto checkHere = [&](const Status& s) {
+        if (!s) check(Status::invalid(where + s.message()));
+      };
+      if (auto z = wr.optionalChild("zem")) {
+        readZem(*z, w.zem);
+        checkHere(w.zem.validate());
+      }
+      if (auto p = wr.optionalChild("pid")) {
+        readPid(*p, w.pid);
+        checkHere(w.pid.validate());
+      }
+      if (auto c = wr.optionalChild("mpc")) {
+        readMpc(*c, w.mpc);
+        checkHere(w.mpc.validate());
+      }
       g.waypoints.push_back(w);
     }
   }
-  if (Status s = g.validate(); !s) throw ConfigError(m.source() + ": invalid guidance parameters: " + s.message());
+  if (Status s = g.validate(); !s) throw ConfigError(m.source() + ": invalid guidance parameters: " + s.message() + lineOfMessage(m, s.message()));
   return g;
 }
 

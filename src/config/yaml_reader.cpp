@@ -4,6 +4,7 @@
 #include "mobidock/io/text_file.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 namespace mobidock::config {
 
@@ -11,6 +12,42 @@ namespace {
 std::string lineOf(const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
   return m.line >= 0 ? " (line " + std::to_string(m.line + 1) + ")" : "";
+}
+
+std::string lineNumber(const YAML::Node& n) { return n.Mark().line >= 0 ? std::to_string(n.Mark().line + 1) : "?"; }
+
+// Every mapping in the document, at any depth (inside lists too): each key a plain value,
+// given once. Bounded by MapReader::kMaxDepth and kMaxNodes whatever the input (an alias
+// can make a document refer to itself).
+void checkKeys(const YAML::Node& node, const std::string& path, const std::string& source, int depth, int& nodes) {
+  if (++nodes > MapReader::kMaxNodes)
+    throw ConfigError(source + ": more than " + std::to_string(MapReader::kMaxNodes) + " YAML nodes: not a configuration file");
+  if (depth > MapReader::kMaxDepth)
+    throw ConfigError(source + ": key '" + path + "' nests deeper than " + std::to_string(MapReader::kMaxDepth) + " levels" + lineOf(node));
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar())
+        throw ConfigError(source + ": a key under '" + (path.empty() ? std::string("the top level") : path) +
+                          "' is not a plain name (a list, a mapping or empty)" + lineOf(kv.first));
+      const std::string k = kv.first.Scalar();
+      const std::string p = path.empty() ? k : path + "." + k;
+      if (!seen.insert(k).second) {
+        std::string first_line = "?";
+        for (const auto& other : node) {
+          if (other.first.Scalar() == k) {
+            first_line = lineNumber(other.first);
+            break;
+          }
+        }
+        throw ConfigError(source + ": key '" + p + "' appears twice (lines " + first_line + " and " + lineNumber(kv.first) +
+                          "); give it once");
+      }
+      checkKeys(kv.second, p, source, depth + 1, nodes);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) checkKeys(node[i], path + "[" + std::to_string(i) + "]", source, depth + 1, nodes);
+  }
 }
 }  // namespace
 
@@ -27,6 +64,8 @@ MapReader MapReader::fromString(const std::string& text, const std::string& sour
                       std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(source + ": the top level must be a mapping of keys to values");
+  int nodes = 0;
+  checkKeys(root, "", source, 0, nodes);
   return MapReader(root, "", std::make_shared<const std::string>(source), std::make_shared<std::set<std::string>>());
 }
 
@@ -47,6 +86,7 @@ bool MapReader::has(const std::string& key) const { return static_cast<bool>(nod
 YAML::Node MapReader::scalar(const std::string& key) const {
   YAML::Node n = node_[key];
   consumed_->insert(keyPath(key));
+  if (n.IsNull()) fail(key, "has no value");
   if (!n.IsScalar()) fail(key, "must be a single value, not a list or mapping");
   return n;
 }
@@ -57,6 +97,14 @@ void MapReader::read(const std::string& key, double& out) const {
   double v = 0.0;
   if (!YAML::convert<double>::decode(n, v)) fail(key, "= '" + n.Scalar() + "': expected a number");
   if (!std::isfinite(v)) fail(key, "= '" + n.Scalar() + "': must be a finite number");
+  out = v;
+}
+
+void MapReader::read(const std::string& key, double& out, const Range& range) const {
+  if (!has(key)) return;
+  double v = out;
+  read(key, v);
+  if (!range.contains(v)) fail(key, "must be in " + range.str() + ", got " + formatNumber(v));
   out = v;
 }
 
@@ -123,6 +171,43 @@ void MapReader::collectUnread(const YAML::Node& node, const std::string& path, s
       for (std::size_t i = 0; i < kv.second.size(); ++i) collectUnread(kv.second[i], p + "[" + std::to_string(i) + "]", first);
     }
   }
+}
+
+std::string MapReader::lineOfPath(const std::string& key_path) const {
+  // Walk "a.b[2].c" from this mapping; the path is the full one, so strip our own prefix.
+  std::string rest = key_path;
+  if (!path_.empty()) {
+    if (rest.compare(0, path_.size() + 1, path_ + ".") != 0) return "";
+    rest = rest.substr(path_.size() + 1);
+  }
+  YAML::Node n = node_;
+  YAML::Node key_node;
+  std::size_t pos = 0;
+  while (pos <= rest.size()) {
+    const std::size_t dot = rest.find('.', pos);
+    std::string part = rest.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    std::size_t index = std::string::npos;
+    if (const std::size_t br = part.find('['); br != std::string::npos) {
+      index = static_cast<std::size_t>(std::strtoul(part.c_str() + br + 1, nullptr, 10));
+      part = part.substr(0, br);
+    }
+    if (!n.IsMap() || !n[part]) return "";
+    for (const auto& kv : n) {
+      if (kv.first.IsScalar() && kv.first.Scalar() == part) {
+        key_node = kv.first;
+        break;
+      }
+    }
+    n = n[part];
+    if (index != std::string::npos) {
+      if (!n.IsSequence() || index >= n.size()) return "";
+      n = n[index];
+      key_node = n;
+    }
+    if (dot == std::string::npos) break;
+    pos = dot + 1;
+  }
+  return key_node ? lineOf(key_node) : "";
 }
 
 void MapReader::finish() const {

@@ -11,6 +11,8 @@ namespace mobidock::config {
 
 /// Reads {x, y, z} into out (each optional, defaults kept).
 void readVec3(const MapReader& m, const std::string& key, geo::Vec3& out);
+/// As above, each component within `range`.
+void readVec3(const MapReader& m, const std::string& key, geo::Vec3& out, const Range& range);
 
 guidance::LawType parseLawType(const MapReader& m, const std::string& key, const std::string& value);
 

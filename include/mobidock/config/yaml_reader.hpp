@@ -3,7 +3,11 @@
 
 /// @file Strict YAML reading at the edge: every error names the file, the full key path, the
 /// offending value and its line; keys nobody reads are errors too (a typo never silently
-/// falls back to a default). Set-up code only: it allocates and throws ConfigError.
+/// falls back to a default), and so is a key given twice in one mapping (yaml-cpp keeps
+/// both; a lookup would silently take the first). Set-up code only: it allocates and throws
+/// ConfigError.
+
+#include "mobidock/config/range.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -24,7 +28,14 @@ class ConfigError : public std::runtime_error {
 /// Reads one YAML mapping. Children share the record of which keys were read.
 class MapReader {
  public:
-  /// Parses `file`; throws ConfigError naming the file and line on syntax errors.
+  /// Documents nest at most this deep and hold at most kMaxNodes nodes (aliases counted at
+  /// each use): a bound on the checks' work for any input.
+  static constexpr int kMaxDepth = 32;
+  static constexpr int kMaxNodes = 100000;
+
+  /// Parses `file`; throws ConfigError naming the file and line on syntax errors, on a key
+  /// given twice in one mapping (naming the key path and both lines) and on a key that is
+  /// not a plain value.
   static MapReader fromFile(const std::string& file);
   /// Parses YAML text; `source` names it in errors.
   static MapReader fromString(const std::string& text, const std::string& source);
@@ -36,6 +47,8 @@ class MapReader {
   void read(const std::string& key, int& out) const;
   void read(const std::string& key, bool& out) const;
   void read(const std::string& key, std::string& out) const;
+  /// As read(double), and the value must lie in `range` (the error names the key and line).
+  void read(const std::string& key, double& out, const Range& range) const;
   /// As read(), but the key must be present.
   template <typename T>
   void require(const std::string& key, T& out) const {
@@ -54,6 +67,8 @@ class MapReader {
 
   /// "file: key 'a.b' <what>" with the line of the key's value when known.
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  /// " (line N)" for the key at the full path `key_path` (as "a.b[2].c"), "" if absent.
+  std::string lineOfPath(const std::string& key_path) const;
   const std::string& path() const { return path_; }
   const std::string& source() const { return *source_; }
 

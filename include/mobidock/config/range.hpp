@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file A parameter's physical range, stated once as data (PX4's parameter schema gives
+/// min, max and unit per parameter), and the one check every validate() uses with it.
+/// Set-up code only: the message is built on failure.
+
+#include "mobidock/status.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+namespace mobidock::config {
+
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+  const char* unit = "";  ///< printed after the interval ("" for dimensionless)
+  bool lo_open = false;   ///< (lo, ...: lo itself excluded
+  bool hi_open = false;   ///< ..., hi): hi itself excluded
+
+  /// [lo, hi]
+  static constexpr Range closed(double lo, double hi, const char* unit) { return {lo, hi, unit, false, false}; }
+  /// (lo, hi]: e.g. a rate or a time step, which must be positive
+  static constexpr Range aboveLow(double lo, double hi, const char* unit) { return {lo, hi, unit, true, false}; }
+  /// [lo, hi): e.g. a probability that must stay below 1
+  static constexpr Range belowHigh(double lo, double hi, const char* unit) { return {lo, hi, unit, false, true}; }
+
+  /// False for NaN and the infinities.
+  bool contains(double v) const {
+    return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string str() const;
+};
+
+/// A number as a reader wants it: 6 significant digits ("1e-300", "-0.5", "1.79769e+308"),
+/// never the 300 digits std::to_string gives near 1e308.
+inline std::string formatNumber(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+inline std::string Range::str() const {
+  std::string s = std::string(lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) + (hi_open ? ")" : "]");
+  if (unit[0] != '\0') s += std::string(" ") + unit;
+  return s;
+}
+
+/// ok if `value` lies in `r`; otherwise "<key> must be in (0, 1000] Hz, got 1e-300".
+/// `key` is the full key path as the YAML spells it (degrees where the YAML has degrees).
+[[nodiscard]] inline Status requireRange(const std::string& key, double value, const Range& r) {
+  if (r.contains(value)) return Status::ok();
+  return Status::invalid(key + " must be in " + r.str() + ", got " + formatNumber(value));
+}
+
+}  // namespace mobidock::config
