@@ -5,6 +5,7 @@
 #include "mobidock/config/yaml_reader.hpp"
 #include "mobidock/io/text_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mobidock::sim {
@@ -12,29 +13,109 @@ namespace mobidock::sim {
 using config::ConfigError;
 using config::MapReader;
 
+namespace {
+
+using config::Range;
+using config::requireRange;
+
+// Physical ranges of the scenario keys, stated once (docs/scenarios.md lists the same).
+// Positions: within 10 km of the origin horizontally, where the local tangent plane is still
+// flat to centimetres, and between the surface and 6000 m depth (the abyssal plain).
+constexpr Range kHorizontal = Range::closed(-10000.0, 10000.0, "m");
+constexpr Range kDepthZ = Range::closed(-6000.0, 0.0, "m");
+constexpr Range kOffset = Range::closed(-10000.0, 10000.0, "m");
+constexpr Range kYawDeg = Range::closed(-360.0, 360.0, "deg");
+constexpr Range kDuration = Range::aboveLow(0.0, 86400.0, "s");
+constexpr Range kTauvSpeed = Range::closed(0.0, 2.5, "m/s");
+constexpr Range kSpeedStep = Range::aboveLow(0.0, 2.5, "m/s");
+constexpr Range kStepPeriod = Range::closed(0.1, 86400.0, "s");
+constexpr Range kRudderDeg = Range::closed(-30.0, 30.0, "deg");
+constexpr Range kCurrent = Range::closed(-5.0, 5.0, "m/s");
+constexpr Range kCurrentPeriod = Range::closed(1.0, 864000.0, "s");
+// The docking criterion's, as DockingCriterionParams::validate has them (checked here first
+// so that the message names the YAML key, in degrees, with a readable number).
+constexpr Range kDistanceTol = Range::aboveLow(0.0, 10.0, "m");
+constexpr Range kSpeedTol = Range::aboveLow(0.0, 10.0, "m/s");
+constexpr Range kHold = Range::closed(0.0, 600.0, "s");
+constexpr Range kAttitudeTolDeg = Range::aboveLow(0.0, 180.0, "deg");
+constexpr Range kContactSpeed = Range::aboveLow(0.0, 5.0, "m/s");
+constexpr Range kPhysicsDt = Range::closed(1e-4, 0.05, "s");
+constexpr Range kControlDt = Range::closed(1e-4, 1.0, "s");
+constexpr Range kLogDt = Range::closed(1e-4, 3600.0, "s");
+constexpr Range kAbortDistance = Range::aboveLow(0.0, 20000.0, "m");
+
+}  // namespace
+
+double Scenario::historyMargin() const { return std::max(1.0, 2.0 * control_dt_s); }
+
 Status Scenario::validate() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
   if (name.empty()) return bad("name must not be empty");
-  if (!(duration_s > 0.0 && duration_s <= 86400.0)) return bad("duration_s must be in (0, 86400], got " + std::to_string(duration_s));
+  const Vec3 ds_start = tauv.start + ds.start_offset;
+  struct Check {
+    const char* key;  // as the YAML spells it (degrees where the key says deg)
+    double value;
+    Range range;
+  };
+  const double deg = geo::radToDeg(1.0);
+  const Check checks[] = {
+      {"duration_s", duration_s, kDuration},
+      {"tauv.start.x", tauv.start.x(), kHorizontal},
+      {"tauv.start.y", tauv.start.y(), kHorizontal},
+      {"tauv.start.z", tauv.start.z(), kDepthZ},
+      {"tauv.start.yaw_deg", tauv.yaw_rad * deg, kYawDeg},
+      {"tauv.speed_mps", tauv.speed_mps, kTauvSpeed},
+      {"tauv.rudder_deg", tauv.rudder_rad * deg, kRudderDeg},
+      {"ds.start_offset.x", ds.start_offset.x(), kOffset},
+      {"ds.start_offset.y", ds.start_offset.y(), kOffset},
+      {"ds.start_offset.z", ds.start_offset.z(), kOffset},
+      {"ds.start_offset.yaw_deg", ds.yaw_rad * deg, kYawDeg},
+      {"current.east_mps", current.mean.x(), kCurrent},
+      {"current.north_mps", current.mean.y(), kCurrent},
+      {"current.up_mps", current.mean.z(), kCurrent},
+      {"current.amplitude.east_mps", current.amplitude.x(), kCurrent},
+      {"current.amplitude.north_mps", current.amplitude.y(), kCurrent},
+      {"current.amplitude.up_mps", current.amplitude.z(), kCurrent},
+      {"current.period_s", current.period_s, kCurrentPeriod},
+      {"success.max_distance_m", success.max_distance_m, kDistanceTol},
+      {"success.max_rel_speed_mps", success.max_rel_speed_mps, kSpeedTol},
+      {"success.max_attitude_deg", success.max_attitude_rad * deg, kAttitudeTolDeg},
+      {"success.hold_s", success.hold_s, kHold},
+      {"success.max_contact_speed_mps", max_contact_speed_mps, kContactSpeed},
+      {"simulation.physics_dt_s", physics_dt_s, kPhysicsDt},
+      {"simulation.control_dt_s", control_dt_s, kControlDt},
+      {"simulation.log_dt_s", log_dt_s, kLogDt},
+      {"simulation.abort_distance_m", abort_distance_m, kAbortDistance},
+  };
+  for (const Check& c : checks) {
+    if (Status s = requireRange(c.key, c.value, c.range); !s) return s;
+  }
   if (Status s = geo::validate(origin); !s) return bad("origin." + s.message());
-  if (!tauv.start.allFinite() || tauv.start.z() > 0.0) return bad("tauv.start must be finite and under water (z <= 0)");
-  if (!(tauv.speed_mps >= 0.0 && tauv.speed_mps <= 2.5)) return bad("tauv.speed_mps must be in [0, 2.5], got " + std::to_string(tauv.speed_mps));
   if (tauv.speed_profile) {
     const SpeedProfile& p = *tauv.speed_profile;
-    if (!(p.min_mps >= 0.0 && p.min_mps <= p.max_mps && p.max_mps <= 2.5)) return bad("tauv.speed_profile needs 0 <= min_mps <= max_mps <= 2.5");
-    if (!(p.step_mps > 0.0 && p.step_mps <= p.max_mps - p.min_mps + 1e-12)) return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
-    if (!(p.step_period_s > 0.0)) return bad("tauv.speed_profile.step_period_s must be > 0");
+    for (const Check& c : {Check{"tauv.speed_profile.min_mps", p.min_mps, kTauvSpeed}, Check{"tauv.speed_profile.max_mps", p.max_mps, kTauvSpeed},
+                           Check{"tauv.speed_profile.step_mps", p.step_mps, kSpeedStep},
+                           Check{"tauv.speed_profile.step_period_s", p.step_period_s, kStepPeriod}}) {
+      if (Status s = requireRange(c.key, c.value, c.range); !s) return s;
+    }
+    if (!(p.min_mps <= p.max_mps)) return bad("tauv.speed_profile.min_mps must be <= max_mps");
+    if (!(p.step_mps <= p.max_mps - p.min_mps + 1e-12)) return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
     if (tauv.speed_mps < p.min_mps || tauv.speed_mps > p.max_mps) return bad("tauv.speed_mps must lie inside the speed_profile range");
   }
-  if (!(std::abs(tauv.rudder_rad) <= geo::degToRad(30.0))) return bad("tauv.rudder_deg must be within +-30");
-  if (!ds.start_offset.allFinite()) return bad("ds.start_offset must be finite");
-  if ((tauv.start + ds.start_offset).z() > 0.0) return bad("ds.start_offset puts the DS above the surface");
+  if (Status s = requireRange("ds.start_offset.z", ds_start.z(), kDepthZ); !s)
+    return bad("ds.start_offset.z puts the DS at z = " + config::formatNumber(ds_start.z()) + " m: the DS must start in " + kDepthZ.str() +
+               " (between the surface and 6000 m depth)");
   if (Status s = current.validate(); !s) return s;
   if (Status s = sensors.validate(); !s) return s;
   if (Status s = success.validate(); !s) return s;
   if (Status s = filter.validate(); !s) return s;
-  if (!(max_contact_speed_mps > 0.0)) return bad("success.max_contact_speed_mps must be > 0");
-  if (!(physics_dt_s > 0.0 && physics_dt_s <= 0.05)) return bad("simulation.physics_dt_s must be in (0, 0.05], got " + std::to_string(physics_dt_s));
+  // The filter replays a late fix from its history: a fix older than history_s on arrival is
+  // dropped, so every latency of a sensor it uses must fit inside, with a margin for the fix
+  // waiting up to a control period before the filter sees it and the snapshot before its
+  // time being up to another period older (margin: historyMargin()).
+  if (const double need = sensors.maxFusedLatency() + historyMargin(); !(filter.history_s >= need))
+    return bad("filter.history_s = " + config::formatNumber(filter.history_s) + " s must be >= the largest sensor latency (" +
+               config::formatNumber(sensors.maxFusedLatency()) + " s) + " + config::formatNumber(historyMargin()) + " s");
   const double ratio = control_dt_s / physics_dt_s;
   if (!(control_dt_s >= physics_dt_s && std::abs(ratio - std::round(ratio)) < 1e-9))
     return bad("simulation.control_dt_s must be a whole multiple of physics_dt_s");
@@ -184,7 +265,12 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     si->read("abort_distance_m", s.abort_distance_m);
   }
   m.finish();
-  if (Status st = s.validate(); !st) throw ConfigError(source + ": " + st.message());
+  if (Status st = s.validate(); !st) {
+    // The message starts with the key path: give its line when the file has that key.
+    const std::string& msg = st.message();
+    const std::string key = msg.substr(0, msg.find_first_of(" =:"));
+    throw ConfigError(source + ": " + msg + m.lineOfPath(key));
+  }
   return s;
 }
 

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/sensors.hpp"
 
+#include "mobidock/config/range.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -10,41 +13,88 @@ namespace mobidock::sim {
 using estimation::Measurement;
 using estimation::MeasurementKind;
 
+namespace {
+
+using config::Range;
+
+// Physical ranges of the sensor keys, stated once (docs/scenarios.md lists the same).
+// Rates: at least one sample per 1000 s (a slower "sensor" never fires in a trial), at most
+// 1 kHz (the physics step is 10 ms, the fastest INS output a few hundred Hz). Sigmas: 0
+// (perfect) up to values past which the sensor carries no information at docking ranges.
+// Latencies: up to 60 s (the filter history must still cover them, see Scenario::validate).
+constexpr Range kRate = Range::closed(1e-3, 1000.0, "Hz");
+constexpr Range kSvRate = Range::closed(1e-3, 100.0, "Hz");
+constexpr Range kLatency = Range::closed(0.0, 60.0, "s");
+constexpr Range kProbability = Range::belowHigh(0.0, 1.0, "");
+constexpr Range kPositionSigma = Range::closed(0.0, 100.0, "m");
+constexpr Range kVelocitySigma = Range::closed(0.0, 10.0, "m/s");
+constexpr Range kAngleSigmaDeg = Range::closed(0.0, 30.0, "deg");
+constexpr Range kCorrelationTime = Range::closed(0.1, 86400.0, "s");
+constexpr Range kOutlierSigma = Range::closed(0.0, 1000.0, "m");
+constexpr Range kRangeFraction = Range::closed(0.0, 0.5, "");
+constexpr Range kMarkerRange = Range::aboveLow(0.0, 100.0, "m");
+constexpr Range kVisibility = Range::aboveLow(0.0, 1000.0, "m");
+constexpr Range kHalfFovDeg = {0.0, 90.0, "deg", true, true};
+
+}  // namespace
+
 Status SensorParams::validate() const {
-  auto rate = [](const char* name, double r) {
-    return (r > 0.0 && r <= 1000.0) ? Status::ok() : Status::invalid(std::string("sensors.") + name + ".rate_hz must be in (0, 1000], got " + std::to_string(r));
+  struct Check {
+    const char* key;  // under sensors., as the YAML spells it
+    double value;     // in the YAML's unit (degrees where the key says deg)
+    Range range;
   };
-  auto sigma = [](const char* name, double s) {
-    return (s >= 0.0 && std::isfinite(s)) ? Status::ok() : Status::invalid(std::string("sensors.") + name + " must be >= 0, got " + std::to_string(s));
+  const double deg = geo::radToDeg(1.0);
+  const Check checks[] = {
+      {"ds_nav.rate_hz", ds_nav.rate_hz, kRate},
+      {"ds_nav.position_sigma_m", ds_nav.position_sigma_m, kPositionSigma},
+      {"ds_nav.position_tau_s", ds_nav.position_tau_s, kCorrelationTime},
+      {"ds_nav.position_white_sigma_m", ds_nav.position_white_sigma_m, kPositionSigma},
+      {"ds_nav.velocity_sigma_mps", ds_nav.velocity_sigma_mps, kVelocitySigma},
+      {"ds_nav.attitude_sigma_deg", ds_nav.attitude_sigma_rad * deg, kAngleSigmaDeg},
+      {"ds_nav.latency_s", ds_nav.latency_s, kLatency},
+      {"usbl.rate_hz", usbl.rate_hz, kRate},
+      {"usbl.latency_s", usbl.latency_s, kLatency},
+      {"usbl.range_sigma_m", usbl.range_sigma_m, kPositionSigma},
+      {"usbl.bearing_sigma_deg", usbl.bearing_sigma_rad * deg, kAngleSigmaDeg},
+      {"usbl.outlier_probability", usbl.outlier_probability, kProbability},
+      {"usbl.outlier_sigma_m", usbl.outlier_sigma_m, kOutlierSigma},
+      {"usbl.loss_probability", usbl.loss_probability, kProbability},
+      {"telemetry.rate_hz", telemetry.rate_hz, kRate},
+      {"telemetry.latency_s", telemetry.latency_s, kLatency},
+      {"telemetry.position_sigma_m", telemetry.position_sigma_m, kPositionSigma},
+      {"telemetry.velocity_sigma_mps", telemetry.velocity_sigma_mps, kVelocitySigma},
+      {"telemetry.attitude_sigma_deg", telemetry.attitude_sigma_rad * deg, kAngleSigmaDeg},
+      {"telemetry.loss_probability", telemetry.loss_probability, kProbability},
+      {"sv_usbl.rate_hz", sv_usbl.rate_hz, kSvRate},
+      {"sv_usbl.latency_s", sv_usbl.latency_s, kLatency},
+      {"sv_usbl.base_sigma_m", sv_usbl.base_sigma_m, kPositionSigma},
+      {"sv_usbl.range_fraction", sv_usbl.range_fraction, kRangeFraction},
+      {"sv_usbl.loss_probability", sv_usbl.loss_probability, kProbability},
+      {"marker.max_range_m", marker.max_range_m, kMarkerRange},
+      {"marker.visibility_m", marker.visibility_m, kVisibility},
+      {"marker.half_fov_deg", marker.half_fov_rad * deg, kHalfFovDeg},
+      {"marker.rate_hz", marker.rate_hz, kRate},
+      {"marker.sigma_m", marker.sigma_m, kPositionSigma},
+      {"marker.angle_sigma_deg", marker.angle_sigma_rad * deg, kAngleSigmaDeg},
+      {"marker.latency_s", marker.latency_s, kLatency},
   };
-  // Angles are held in radians but keyed and reported in degrees, as in the YAML.
-  auto sigmaDeg = [&sigma](const char* name, double rad) { return sigma(name, geo::radToDeg(rad)); };
-  for (const Status& s : {rate("ds_nav", ds_nav.rate_hz), rate("usbl", usbl.rate_hz), rate("telemetry", telemetry.rate_hz), rate("marker", marker.rate_hz),
-                          sigma("ds_nav.position_sigma_m", ds_nav.position_sigma_m),
-                          sigma("ds_nav.position_white_sigma_m", ds_nav.position_white_sigma_m), sigma("usbl.range_sigma_m", usbl.range_sigma_m),
-                          sigma("ds_nav.velocity_sigma_mps", ds_nav.velocity_sigma_mps),
-                          sigmaDeg("ds_nav.attitude_sigma_deg", ds_nav.attitude_sigma_rad),
-                          sigmaDeg("usbl.bearing_sigma_deg", usbl.bearing_sigma_rad), sigma("telemetry.position_sigma_m", telemetry.position_sigma_m),
-                          sigma("telemetry.velocity_sigma_mps", telemetry.velocity_sigma_mps),
-                          sigmaDeg("telemetry.attitude_sigma_deg", telemetry.attitude_sigma_rad),
-                          sigma("marker.sigma_m", marker.sigma_m), sigmaDeg("marker.angle_sigma_deg", marker.angle_sigma_rad)}) {
-    if (!s) return s;
+  for (const Check& c : checks) {
+    if (Status s = config::requireRange(std::string("sensors.") + c.key, c.value, c.range); !s) return s;
   }
-  if (!(ds_nav.position_tau_s > 0.0 && std::isfinite(ds_nav.position_tau_s)))
-    return Status::invalid("sensors.ds_nav.position_tau_s must be > 0, got " + std::to_string(ds_nav.position_tau_s));
-  if (!(usbl.outlier_probability >= 0.0 && usbl.outlier_probability < 1.0))
-    return Status::invalid("sensors.usbl.outlier_probability must be in [0, 1)");
-  if (!(marker.max_range_m > 0.0 && marker.visibility_m > 0.0)) return Status::invalid("sensors.marker.max_range_m and visibility_m must be > 0");
-  if (!(marker.half_fov_rad > 0.0 && marker.half_fov_rad < geo::kPi / 2)) return Status::invalid("sensors.marker.half_fov_deg must be in (0, 90)");
+  // The bus checks its channels again (it is configured from these); names as the YAML's.
   const auto ch = channels();
   const char* names[] = {"ds_nav", "usbl", "telemetry", "marker", "planned_course", "sv_usbl"};
-  if (!(sv_usbl.rate_hz > 0.0 && sv_usbl.rate_hz <= 100.0)) return Status::invalid("sensors.sv_usbl.rate_hz must be in (0, 100]");
-  if (!(sv_usbl.base_sigma_m >= 0.0 && sv_usbl.range_fraction >= 0.0 && std::isfinite(sv_usbl.base_sigma_m + sv_usbl.range_fraction)))
-    return Status::invalid("sensors.sv_usbl.base_sigma_m and range_fraction must be >= 0");
   for (int i = 0; i < estimation::kMeasurementKinds; ++i) {
     if (Status s = ch[i].validate(std::string("sensors.") + names[i]); !s) return s;
   }
   return Status::ok();
+}
+
+double SensorParams::maxFusedLatency() const {
+  double m = std::max({ds_nav.latency_s, usbl.latency_s, telemetry.latency_s, marker.latency_s});
+  if (sv_usbl.enabled) m = std::max(m, sv_usbl.latency_s);
+  return m;
 }
 
 std::array<comms::ChannelParams, estimation::kMeasurementKinds> SensorParams::channels() const {

@@ -66,7 +66,12 @@ struct Scenario {
   double log_dt_s = 0.1;
   double abort_distance_m = 150.0;  ///< the DS giving up: farther than this from the TAUV
 
+  /// Every value within its physical range (scenario.cpp states them, docs/scenarios.md
+  /// lists them) and the cross-checks (control a multiple of physics, history >= latency).
   Status validate() const;
+  /// [s] filter.history_s must exceed the largest fused sensor latency by this much:
+  /// max(1 s, 2 control periods).
+  double historyMargin() const;
 };
 
 /// @throws config::ConfigError naming the key.

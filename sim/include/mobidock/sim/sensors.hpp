@@ -70,7 +70,11 @@ struct SensorParams {
   TelemetryParams telemetry;
   MarkerParams marker;
   SvUsblParams sv_usbl;
+  /// Every value within its physical range (sensors.cpp states them; docs/scenarios.md too).
   Status validate() const;
+  /// [s] the largest latency of a sensor the odometry filter uses (sv_usbl only if enabled;
+  /// the DS navigation too: relative fixes need the DS pose at their time).
+  double maxFusedLatency() const;
   std::array<comms::ChannelParams, estimation::kMeasurementKinds> channels() const;
 };
 
