@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/urdf_loader.hpp"
 
+#include "mobidock/config/range.hpp"
 #include "mobidock/io/text_file.hpp"
 
 #include <console_bridge/console.h>
@@ -45,33 +46,122 @@ std::optional<geo::Pose> optionalFrame(const urdf::ModelInterface& model, const 
   return poseInBase(model, link, source);
 }
 
-double attr(const tinyxml2::XMLElement* e, const char* name, const std::string& source, std::optional<double> def = {}) {
+using config::Range;
+
+// Physical ranges of every number the loader reads, stated once (docs/vehicles.md lists
+// them). Wide enough for a 2 kg glider or a 100 t submarine, narrow enough that a typo of
+// several orders of magnitude, a NaN or 1e308 is an error naming the attribute.
+constexpr Range kMass = Range::aboveLow(0.0, 1e5, "kg");
+constexpr Range kInertia = Range::aboveLow(0.0, 1e6, "kg m^2");
+constexpr Range kProduct = Range::closed(-1e6, 1e6, "kg m^2");
+constexpr Range kLength = Range::closed(-100.0, 100.0, "m");        // frame origins
+constexpr Range kAngle = Range::closed(-7.0, 7.0, "rad");           // rpy: one turn and a bit
+constexpr Range kSize = Range::aboveLow(0.0, 100.0, "m");           // collision shapes
+constexpr Range kDensity = Range::closed(900.0, 1100.0, "kg/m^3");  // fresh water to brine
+constexpr Range kVolume = Range::aboveLow(0.0, 100.0, "m^3");
+constexpr Range kCob = Range::closed(-10.0, 10.0, "m");
+constexpr Range kAddedMass = Range::closed(0.0, 1e6, "kg or kg m^2");
+constexpr Range kCoupling = Range::closed(-1e6, 1e6, "kg, kg m or kg m^2");
+constexpr Range kDamping = Range::closed(0.0, 1e6, "SI");
+constexpr Range kMinThrust = Range::closed(-1e5, 0.0, "N");
+constexpr Range kMaxThrust = Range::aboveLow(0.0, 1e5, "N");
+constexpr Range kLag = Range::closed(1e-3, 10.0, "s");       // actuator lags
+constexpr Range kFinArea = Range::aboveLow(0.0, 10.0, "m^2");
+constexpr Range kLiftSlope = Range::aboveLow(0.0, 20.0, "1/rad");
+constexpr Range kFinAngleDeg = Range::aboveLow(0.0, 90.0, "deg");
+constexpr Range kTorquePerThrust = Range::closed(-10.0, 10.0, "m");
+constexpr Range kIndex = Range::closed(0.0, 5.0, "");
+
+// "<thruster link='thruster_3'> (line 84)": the element, what it belongs to, its line.
+std::string where(const tinyxml2::XMLElement* e, const std::string& owner) {
+  std::string w = std::string("<") + e->Name() + ">";
+  if (!owner.empty()) w += " of " + owner;
+  else if (const char* l = e->Attribute("link")) w += std::string(" link='") + l + "'";
+  return w + " (line " + std::to_string(e->GetLineNum()) + ")";
+}
+
+double attr(const tinyxml2::XMLElement* e, const char* name, const std::string& source, const Range& range,
+            std::optional<double> def = {}, const std::string& owner = "") {
   const char* v = e->Attribute(name);
   if (v == nullptr) {
     if (def) return *def;
-    fail(source, std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") needs attribute '" + name + "'");
+    fail(source, where(e, owner) + " needs attribute '" + name + "'");
   }
   char* end = nullptr;
   const double d = std::strtod(v, &end);
   if (end == v || *end != '\0' || !std::isfinite(d))
-    fail(source, std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") attribute " + name + "='" + v +
-                     "' is not a finite number");
+    fail(source, where(e, owner) + " attribute " + name + "='" + v + "' is not a finite number");
+  if (!range.contains(d)) fail(source, where(e, owner) + " attribute " + name + "='" + v + "' must be in " + range.str());
   return d;
 }
 
 template <int N>
-Eigen::Matrix<double, N, 1> vecAttr(const tinyxml2::XMLElement* e, const char* name, const std::string& source) {
+Eigen::Matrix<double, N, 1> vecAttr(const tinyxml2::XMLElement* e, const char* name, const std::string& source, const Range& range,
+                                    const std::string& owner = "", bool required = true) {
   const char* v = e->Attribute(name);
-  const std::string where = std::string("<") + e->Name() + "> (line " + std::to_string(e->GetLineNum()) + ") attribute " + name;
-  if (v == nullptr) fail(source, where + " is missing");
+  const std::string w = where(e, owner) + " attribute " + name;
+  Eigen::Matrix<double, N, 1> out = Eigen::Matrix<double, N, 1>::Zero();
+  if (v == nullptr) {
+    if (required) fail(source, w + " is missing");
+    return out;
+  }
   std::istringstream in(v);
-  Eigen::Matrix<double, N, 1> out;
   for (int i = 0; i < N; ++i) {
-    if (!(in >> out(i)) || !std::isfinite(out(i))) fail(source, where + "='" + v + "' needs " + std::to_string(N) + " finite numbers");
+    std::string word;
+    if (!(in >> word)) fail(source, w + "='" + v + "' needs " + std::to_string(N) + " finite numbers");
+    char* end = nullptr;
+    out(i) = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0' || !std::isfinite(out(i)))
+      fail(source, w + "='" + v + "' needs " + std::to_string(N) + " finite numbers");
+    if (!range.contains(out(i))) fail(source, w + "='" + v + "': each must be in " + range.str());
   }
   std::string rest;
-  if (in >> rest) fail(source, where + "='" + v + "' has more than " + std::to_string(N) + " numbers");
+  if (in >> rest) fail(source, w + "='" + v + "' has more than " + std::to_string(N) + " numbers");
   return out;
+}
+
+// The numbers urdfdom reads for us (inertial, collision and visual geometry, frame origins),
+// checked before it parses them: urdfdom accepts "nan" and reports the consequence
+// elsewhere (mass="nan" came out as a missing collision shape).
+void checkUrdfNumbers(const tinyxml2::XMLElement* robot, const std::string& source) {
+  auto origin = [&](const tinyxml2::XMLElement* parent, const std::string& owner) {
+    if (const auto* o = parent->FirstChildElement("origin")) {
+      vecAttr<3>(o, "xyz", source, kLength, owner, false);
+      vecAttr<3>(o, "rpy", source, kAngle, owner, false);
+    }
+  };
+  auto geometry = [&](const tinyxml2::XMLElement* parent, const std::string& owner) {
+    const auto* g = parent->FirstChildElement("geometry");
+    if (g == nullptr) return;
+    if (const auto* b = g->FirstChildElement("box")) vecAttr<3>(b, "size", source, kSize, owner);
+    if (const auto* c = g->FirstChildElement("cylinder")) {
+      attr(c, "radius", source, kSize, {}, owner);
+      attr(c, "length", source, kSize, {}, owner);
+    }
+    if (const auto* sp = g->FirstChildElement("sphere")) attr(sp, "radius", source, kSize, {}, owner);
+  };
+  for (const auto* link = robot->FirstChildElement("link"); link != nullptr; link = link->NextSiblingElement("link")) {
+    const char* n = link->Attribute("name");
+    const std::string owner = std::string("link '") + (n ? n : "") + "'";
+    if (const auto* in = link->FirstChildElement("inertial")) {
+      origin(in, owner);
+      if (const auto* m = in->FirstChildElement("mass")) attr(m, "value", source, kMass, {}, owner);
+      if (const auto* i = in->FirstChildElement("inertia")) {
+        for (const char* a : {"ixx", "iyy", "izz"}) attr(i, a, source, kInertia, {}, owner);
+        for (const char* a : {"ixy", "ixz", "iyz"}) attr(i, a, source, kProduct, 0.0, owner);
+      }
+    }
+    for (const char* kind : {"collision", "visual"}) {
+      for (const auto* c = link->FirstChildElement(kind); c != nullptr; c = c->NextSiblingElement(kind)) {
+        origin(c, owner);
+        geometry(c, owner);
+      }
+    }
+  }
+  for (const auto* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const char* n = j->Attribute("name");
+    origin(j, std::string("joint '") + (n ? n : "") + "'");
+  }
 }
 
 std::string strAttr(const tinyxml2::XMLElement* e, const char* name, const std::string& source) {
@@ -93,6 +183,9 @@ class CapturingHandler : public console_bridge::OutputHandler {
 };
 
 VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& source) {
+  tinyxml2::XMLDocument doc;
+  // Malformed XML is left to urdfdom, whose message names the problem.
+  if (doc.Parse(xml.c_str()) == tinyxml2::XML_SUCCESS && doc.RootElement() != nullptr) checkUrdfNumbers(doc.RootElement(), source);
   CapturingHandler capture;
   console_bridge::useOutputHandler(&capture);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
@@ -145,30 +238,30 @@ VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& s
   v.marker_board = optionalFrame(*model, "marker_board", source);
   v.usbl = optionalFrame(*model, "usbl", source);
 
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.c_str()) != tinyxml2::XML_SUCCESS) fail(source, std::string("XML error: ") + doc.ErrorStr());
+  if (doc.Error()) fail(source, std::string("XML error: ") + doc.ErrorStr());
   const tinyxml2::XMLElement* hyd = doc.RootElement()->FirstChildElement(kExtension);
   if (hyd == nullptr) fail(source, std::string("missing <") + kExtension + "> block (docs/vehicles.md)");
-  v.fluid_density = attr(hyd, "fluid_density", source, 1026.0);
-  v.volume_m3 = attr(hyd, "volume", source);
-  v.body.cob_in_body = vecAttr<3>(hyd, "center_of_buoyancy", source);
+  v.fluid_density = attr(hyd, "fluid_density", source, kDensity, 1026.0);
+  v.volume_m3 = attr(hyd, "volume", source, kVolume);
+  v.body.cob_in_body = vecAttr<3>(hyd, "center_of_buoyancy", source, kCob);
   v.body.weight_n = v.body.mass_kg * geo::kGravity;
   v.body.buoyancy_n = v.fluid_density * geo::kGravity * v.volume_m3;
 
   const tinyxml2::XMLElement* am = hyd->FirstChildElement("added_mass");
   if (am == nullptr) fail(source, "missing <added_mass>");
   v.body.added_mass = control::Mat6::Zero();
-  v.body.added_mass.diagonal() = vecAttr<6>(am, "diag", source);
+  v.body.added_mass.diagonal() = vecAttr<6>(am, "diag", source, kAddedMass);
   for (const auto* c = am->FirstChildElement("coupling"); c != nullptr; c = c->NextSiblingElement("coupling")) {
-    const int i = static_cast<int>(attr(c, "i", source)), j = static_cast<int>(attr(c, "j", source));
-    if (i < 0 || i > 5 || j < 0 || j > 5 || i == j) fail(source, "<coupling> (line " + std::to_string(c->GetLineNum()) + ") needs 0 <= i != j <= 5");
-    v.body.added_mass(i, j) = v.body.added_mass(j, i) = attr(c, "value", source);
+    const double di = attr(c, "i", source, kIndex), dj = attr(c, "j", source, kIndex);
+    const int i = static_cast<int>(di), j = static_cast<int>(dj);  // in [0, 5]: the cast is defined
+    if (i != di || j != dj || i == j) fail(source, "<coupling> (line " + std::to_string(c->GetLineNum()) + ") needs integers 0 <= i != j <= 5");
+    v.body.added_mass(i, j) = v.body.added_mass(j, i) = attr(c, "value", source, kCoupling);
   }
   const auto* ld = hyd->FirstChildElement("linear_damping");
   const auto* qd = hyd->FirstChildElement("quadratic_damping");
   if (ld == nullptr || qd == nullptr) fail(source, "needs <linear_damping> and <quadratic_damping>");
-  v.body.linear_damping = vecAttr<6>(ld, "diag", source);
-  v.body.quadratic_damping = vecAttr<6>(qd, "diag", source);
+  v.body.linear_damping = vecAttr<6>(ld, "diag", source, kDamping);
+  v.body.quadratic_damping = vecAttr<6>(qd, "diag", source, kDamping);
 
   auto linkPose = [&](const tinyxml2::XMLElement* e) {
     const std::string link = strAttr(e, "link", source);
@@ -181,9 +274,9 @@ VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& s
     d.link = link;
     d.position = pose.position;
     d.axis = pose.orientation * Vec3::UnitX();
-    d.min_thrust_n = attr(t, "min", source);
-    d.max_thrust_n = attr(t, "max", source);
-    d.time_constant_s = attr(t, "time_constant", source, 0.05);
+    d.min_thrust_n = attr(t, "min", source, kMinThrust);
+    d.max_thrust_n = attr(t, "max", source, kMaxThrust);
+    d.time_constant_s = attr(t, "time_constant", source, kLag, 0.05);
     if (!(d.min_thrust_n <= 0.0 && d.max_thrust_n > 0.0 && d.time_constant_s > 0.0))
       fail(source, "thruster '" + link + "' needs min <= 0 < max and time_constant > 0");
     v.thrusters.push_back(d);
@@ -197,11 +290,11 @@ VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& s
     if (type == "rudder") d.type = FinType::kRudder;
     else if (type == "elevator") d.type = FinType::kElevator;
     else fail(source, "fin '" + link + "' type='" + type + "': expected rudder or elevator");
-    d.area_m2 = attr(f, "area", source);
-    d.lift_slope_per_rad = attr(f, "lift_slope", source);
-    d.stall_rad = geo::degToRad(attr(f, "stall_deg", source));
-    d.max_deflection_rad = geo::degToRad(attr(f, "max_deflection_deg", source));
-    d.time_constant_s = attr(f, "time_constant", source, 0.1);
+    d.area_m2 = attr(f, "area", source, kFinArea);
+    d.lift_slope_per_rad = attr(f, "lift_slope", source, kLiftSlope);
+    d.stall_rad = geo::degToRad(attr(f, "stall_deg", source, kFinAngleDeg));
+    d.max_deflection_rad = geo::degToRad(attr(f, "max_deflection_deg", source, kFinAngleDeg));
+    d.time_constant_s = attr(f, "time_constant", source, kLag, 0.1);
     if (!(d.area_m2 > 0.0 && d.lift_slope_per_rad > 0.0 && d.stall_rad > 0.0 && d.max_deflection_rad > 0.0 && d.time_constant_s > 0.0))
       fail(source, "fin '" + link + "' needs positive area, lift_slope, stall_deg, max_deflection_deg, time_constant");
     v.fins.push_back(d);
@@ -211,10 +304,10 @@ VehicleDescription parseVehicleUrdf(const std::string& xml, const std::string& s
     const auto [link, pose] = linkPose(p);
     d.link = link;
     d.position = pose.position;
-    d.min_thrust_n = attr(p, "min", source);
-    d.max_thrust_n = attr(p, "max", source);
-    d.time_constant_s = attr(p, "time_constant", source, 0.3);
-    d.torque_per_thrust_m = attr(p, "torque_per_thrust", source, 0.0);
+    d.min_thrust_n = attr(p, "min", source, kMinThrust);
+    d.max_thrust_n = attr(p, "max", source, kMaxThrust);
+    d.time_constant_s = attr(p, "time_constant", source, kLag, 0.3);
+    d.torque_per_thrust_m = attr(p, "torque_per_thrust", source, kTorquePerThrust, 0.0);
     if (!(d.min_thrust_n <= 0.0 && d.max_thrust_n > 0.0 && d.time_constant_s > 0.0))
       fail(source, "propeller needs min <= 0 < max and time_constant > 0");
     v.propeller = d;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace mobidock::sim {
@@ -70,6 +71,54 @@ TEST(Urdf, ErrorsNameWhatIsWrong) {
   EXPECT_NE(errorOf(replaced(ds, "<linear_damping diag=\"182.2 0 438.9 0 84.0 0\"/>", "<linear_damping diag=\"-182.2 0 438.9 0 84.0 0\"/>"))
                 .find("damping"),
             std::string::npos);
+}
+
+// Issue #10 item 7: urdfdom accepted the NaN and the loader then reported a missing collision shape.
+TEST(Urdf, NanMassNamesTheAttributeAndTheLink) {
+  const std::string e = errorOf(replaced(slurp(kUrdf + "ds.urdf"), "<mass value=\"300\"/>", "<mass value=\"nan\"/>"));
+  EXPECT_NE(e.find("<mass> of link 'base_link' (line 14) attribute value='nan' is not a finite number"), std::string::npos) << e;
+}
+
+TEST(Urdf, ValuesOutsideTheirPhysicalRangeNameTheAttribute) {
+  const std::string ds = slurp(kUrdf + "ds.urdf");
+  std::string e = errorOf(replaced(ds, "time_constant=\"0.05\"", "time_constant=\"1e-300\""));
+  EXPECT_NE(e.find("<thruster> link='thruster_1' (line 82) attribute time_constant='1e-300' must be in [0.001, 10] s"), std::string::npos) << e;
+  e = errorOf(replaced(ds, "fluid_density=\"1026\"", "fluid_density=\"10\""));
+  EXPECT_NE(e.find("fluid_density='10' must be in [900, 1100] kg/m^3"), std::string::npos) << e;
+  const std::string tauv = slurp(kUrdf + "tauv.urdf");
+  e = errorOf(replaced(tauv, "<coupling i=\"1\"", "<coupling i=\"1.5\""));
+  EXPECT_NE(e.find("integers"), std::string::npos) << e;
+  e = errorOf(replaced(tauv, "<coupling i=\"1\"", "<coupling i=\"1e300\""));
+  EXPECT_NE(e.find("i='1e300' must be in [0, 5]"), std::string::npos) << e;
+}
+
+// Every numeric attribute of both shipped URDFs, one at a time: its first number replaced by
+// NaN, +1e308 or -1e308 gives an error naming that attribute (every range is bounded on both
+// sides). Covers what urdfdom parses for us (inertial, geometry, joint origins) and the
+// hydrodynamics block.
+TEST(Urdf, EveryNumericAttributeRejectsNonFiniteAndHugeValues) {
+  const std::regex attribute(R"re(\s([a-z_]+)="(-?[0-9][^"]*)")re");
+  int checked = 0;
+  for (const char* file : {"ds.urdf", "tauv.urdf"}) {
+    const std::string xml = slurp(kUrdf + file);
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), attribute); it != std::sregex_iterator(); ++it) {
+      const std::smatch& m = *it;
+      const std::string name = m[1].str();
+      if (name == "version") continue;  // <?xml version="1.0"?>
+      const std::string value = m[2].str();
+      const std::size_t first_end = value.find(' ');
+      for (const char* bad : {"nan", "1e308", "-1e308"}) {
+        std::string mutated = xml;
+        const std::size_t at = static_cast<std::size_t>(m.position(2));
+        mutated.replace(at, first_end == std::string::npos ? value.size() : first_end, bad);
+        SCOPED_TRACE(std::string(file) + ": " + name + "=\"" + value + "\" -> " + bad);
+        const std::string e = errorOf(mutated);
+        EXPECT_NE(e.find(name + "='"), std::string::npos) << e;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 3 * 60) << "the regex found too few attributes";
 }
 
 TEST(Urdf, UrdfdomReasonIsInTheError) {
