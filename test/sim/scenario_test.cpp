@@ -85,8 +85,7 @@ TEST(Scenario, KeysThatAreNotNamesAndEmptyValuesAreErrors) {
 
 TEST(Scenario, SelfReferringAliasIsBoundedAndReported) {
   // An anchor used inside itself: the checks walk a bounded depth, whatever the input.
-  const std::string e = errorOf("name: x\ncurrent: &a {amplitude: *a}\n");
-  EXPECT_FALSE(e.empty());
+  expectContains(errorOf("name: x\ncurrent: &a {amplitude: *a}\n"), "nests deeper than 32 levels (line 2)");
 }
 
 // Issue #10 item 7: each was accepted.
