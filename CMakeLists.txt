@@ -42,6 +42,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(mobidock_core STATIC
   src/geo/geodetic.cpp
   src/guidance/mpc.cpp
+  src/guidance/safety_envelope.cpp
   src/guidance/wayline_guidance.cpp
   src/control/rigid_body_model.cpp
   src/estimation/tauv_filter.cpp

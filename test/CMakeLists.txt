@@ -11,6 +11,7 @@ add_executable(mobidock_core_tests
   core/escort_pid_test.cpp
   core/mpc_test.cpp
   core/wayline_guidance_test.cpp
+  core/safety_envelope_test.cpp
   core/realtime_test.cpp
   core/tauv_filter_test.cpp
   core/ukf_test.cpp
@@ -20,6 +21,12 @@ target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDO
 target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)
+
+# Its own executable: it replaces malloc/free for the whole process to count C-level heap use.
+add_executable(mobidock_malloc_tests core/malloc_count_test.cpp)
+target_link_libraries(mobidock_malloc_tests PRIVATE mobidock::core GTest::gtest_main)
+target_compile_options(mobidock_malloc_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE} -fno-builtin-malloc -fno-builtin-free)
+gtest_discover_tests(mobidock_malloc_tests DISCOVERY_TIMEOUT 60)
 
 if(MOBIDOCK_BUILD_SIM)
   add_subdirectory(sim)

@@ -42,6 +42,20 @@ void readPid(const MapReader& m, guidance::EscortPidParams& p) {
   m.read("max_acc", p.max_acc);
 }
 
+void readSpeedProfile(const MapReader& m, guidance::SpeedProfile& p) {
+  m.read("min_mps", p.min_mps);
+  m.read("max_mps", p.max_mps);
+  m.read("slope_per_s", p.slope_per_s);
+  m.read("start_m", p.start_m);
+}
+
+void readEnvelope(const MapReader& m, guidance::SafetyEnvelopeParams& p) {
+  m.read("enabled", p.enabled);
+  m.read("time_constant_s", p.time_constant_s);
+  if (auto c = m.optionalChild("closing")) readSpeedProfile(*c, p.closing);
+  if (auto r = m.optionalChild("relative")) readSpeedProfile(*r, p.relative);
+}
+
 void readMpc(const MapReader& m, guidance::MpcParams& p) {
   m.read("horizon", p.horizon);
   m.read("dt", p.dt);
@@ -51,6 +65,8 @@ void readMpc(const MapReader& m, guidance::MpcParams& p) {
   m.read("max_acc", p.max_acc);
   m.read("max_evaluations", p.max_evaluations);
   m.read("ftol_rel", p.ftol_rel);
+  m.read("max_time_s", p.max_time_s);
+  m.read("w_envelope", p.w_envelope);
   m.read("split_axes", p.split_axes);
   std::string alg;
   m.read("algorithm", alg);
@@ -77,6 +93,7 @@ guidance::GuidanceParams loadGuidanceParams(const MapReader& m, const geo::Vec3&
     a->read("feedforward", g.attitude.feedforward);
     a->read("max_angular_acc", g.attitude.max_angular_acc);
   }
+  if (auto e = m.optionalChild("envelope")) readEnvelope(*e, g.envelope);
   if (auto mt = m.optionalChild("metric")) {
     mt->read("attitude_length_m", g.metric.attitude_length_m);
     mt->read("velocity_time_s", g.metric.velocity_time_s);

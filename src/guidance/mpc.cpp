@@ -32,6 +32,8 @@ Status MpcParams::validate() const {
   if (!(max_acc > 0.0 && max_acc <= 20.0)) return bad("max_acc", max_acc, "in (0, 20] m/s^2");
   if (!(max_evaluations >= 1 && max_evaluations <= 100000)) return bad("max_evaluations", max_evaluations, "in [1, 100000]");
   if (!(ftol_rel > 0.0 && ftol_rel < 1.0)) return bad("ftol_rel", ftol_rel, "in (0, 1)");
+  if (!(max_time_s >= 0.0 && max_time_s <= 10.0)) return bad("max_time_s", max_time_s, "in [0, 10] s (0: no time bound)");
+  if (!(w_envelope >= 0.0 && w_envelope <= 1e8)) return bad("w_envelope", w_envelope, "in [0, 1e8]");
   return Status::ok();
 }
 
@@ -66,21 +68,79 @@ double mpcAxisCost(const MpcParams& prm, const MpcProblem& pb, int a, const doub
   return J;
 }
 
-double mpcCost(const MpcParams& prm, const MpcProblem& pb, const double* u, double* grad) noexcept {
+double mpcEnvelopeCost(const MpcParams& prm, const SafetyEnvelopeParams& env, const MpcProblem& pb, const double* u,
+                       double* grad) noexcept {
+  const int H = prm.horizon;
+  const double dt = prm.dt;
+  const double w_env = prm.w_envelope;
+  // Forward pass in 3-D; Gp[k], Gv[k] = dJ_env/dp_k, dJ_env/dv_k (k = 1..H).
+  std::array<Vec3, MpcParams::kMaxHorizon + 1> Gp, Gv;
+  Vec3 p = pb.p0, v = pb.v0;
+  double J = 0.0;
+  for (int k = 0; k < H; ++k) {
+    const Vec3 uk(u[3 * k], u[3 * k + 1], u[3 * k + 2]);
+    p += v * dt + 0.5 * uk * dt * dt;
+    v += uk * dt;
+    const double t = (k + 1) * dt;
+    const Vec3 r = pb.q0 + pb.qv0 * t + 0.5 * pb.qa0 * t * t - p;  // DS to docking point
+    const Vec3 w = v - (pb.qv0 + pb.qa0 * t);                       // relative velocity
+    const double d = r.norm(), s = w.norm();
+    Vec3 gp = Vec3::Zero(), gv = Vec3::Zero();
+    if (d > 1e-9) {
+      const Vec3 n = r / d;
+      const double c = n.dot(w);
+      const double g = c - env.closing.limit(d);
+      if (g > 0.0) {
+        J += w_env * g * g;
+        // dc/dp = -(w - n c)/d (n turns as p moves), dc/dv = n; dd/dp = -n.
+        gp += 2.0 * w_env * g * (-(w - n * c) / d + env.closing.derivative(d) * n);
+        gv += 2.0 * w_env * g * n;
+      }
+    }
+    if (s > 1e-12) {
+      const double g = s - env.relative.limit(d);
+      if (g > 0.0) {
+        J += w_env * g * g;
+        if (d > 1e-9) gp += 2.0 * w_env * g * env.relative.derivative(d) * (r / d);
+        gv += 2.0 * w_env * g * (w / s);
+      }
+    }
+    Gp[k + 1] = gp;
+    Gv[k + 1] = gv;
+  }
+  if (grad != nullptr) {
+    // The same backward sums as mpcAxisCost, on 3-vectors.
+    Vec3 S1 = Vec3::Zero(), S2 = Vec3::Zero(), SV = Vec3::Zero();
+    for (int j = H - 1; j >= 0; --j) {
+      S2 += S1;
+      S1 += Gp[j + 1];
+      SV += Gv[j + 1];
+      const Vec3 gj = dt * dt * (S2 + 0.5 * S1) + dt * SV;
+      for (int a = 0; a < 3; ++a) grad[3 * j + a] += gj(a);
+    }
+  }
+  return J;
+}
+
+double mpcCost(const MpcParams& prm, const MpcProblem& pb, const double* u, double* grad,
+               const SafetyEnvelopeParams* envelope) noexcept {
   double J = 0.0;
   for (int a = 0; a < 3; ++a) J += mpcAxisCost(prm, pb, a, u + a, 3, grad == nullptr ? nullptr : grad + a);
+  if (envelope != nullptr && envelope->enabled && pb.has_dock && prm.w_envelope > 0.0)
+    J += mpcEnvelopeCost(prm, *envelope, pb, u, grad);
   return J;
 }
 
 struct MpcLaw::Callback {
   const MpcParams* params = nullptr;
   MpcProblem problem;
+  const SafetyEnvelopeParams* envelope = nullptr;  // joint problem only
   int axis = -1;  // -1: the whole 3H problem
   int evaluations = 0;
   static double eval(unsigned /*n*/, const double* x, double* grad, void* data) {
     auto* self = static_cast<Callback*>(data);
     ++self->evaluations;
-    if (self->axis < 0) return mpcCost(*self->params, self->problem, x, grad);
+    if (self->axis < 0) return mpcCost(*self->params, self->problem, x, grad, self->envelope);
     return mpcAxisCost(*self->params, self->problem, self->axis, x, 1, grad);
   }
 };
@@ -95,9 +155,12 @@ MpcLaw::~MpcLaw() {
   }
 }
 
-Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
+Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a, const SafetyEnvelopeParams* envelope) {
   if (Status s = p.validate(); !s) return s;
   if (Status s = a.validate(); !s) return s;
+  if (envelope != nullptr) {
+    if (Status s = envelope->validate(); !s) return s;
+  }
   nlopt_algorithm alg = NLOPT_LD_SLSQP;
   switch (p.algorithm) {
     case MpcAlgorithm::kSlsqp: alg = NLOPT_LD_SLSQP; break;
@@ -113,9 +176,14 @@ Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
     last_status_ = StepStatus::kNotConfigured;
   };
   destroyAll();
-  const int problems = p.split_axes ? 3 : 1;
-  const unsigned n = static_cast<unsigned>(p.split_axes ? p.horizon : 3 * p.horizon);
+  use_env_ = envelope != nullptr && envelope->enabled && p.w_envelope > 0.0;
+  if (use_env_) env_ = *envelope;
+  // Split: three axis solves (a third of the time each) and, with the envelope, the joint one.
+  const int problems = p.split_axes ? (use_env_ ? 4 : 3) : 1;
   for (int i = 0; i < problems; ++i) {
+    const bool joint = !p.split_axes || i == 3;
+    const double time_share = joint ? p.max_time_s : p.max_time_s / 3.0;
+    const unsigned n = static_cast<unsigned>(joint ? 3 * p.horizon : p.horizon);
     nlopt_opt opt = nlopt_create(alg, n);
     if (opt == nullptr) {
       destroyAll();
@@ -123,12 +191,14 @@ Status MpcLaw::configure(const MpcParams& p, const AttitudeParams& a) {
     }
     opt_[i] = opt;
     cb_[i]->params = &p_;
-    cb_[i]->axis = p.split_axes ? i : -1;
+    cb_[i]->axis = joint ? -1 : i;
+    cb_[i]->envelope = joint && use_env_ ? &env_ : nullptr;
     const bool ok = nlopt_set_min_objective(opt, &Callback::eval, cb_[i].get()) == NLOPT_SUCCESS &&
                     nlopt_set_lower_bounds1(opt, -p.max_acc) == NLOPT_SUCCESS &&
                     nlopt_set_upper_bounds1(opt, p.max_acc) == NLOPT_SUCCESS &&
                     nlopt_set_maxeval(opt, p.max_evaluations) == NLOPT_SUCCESS &&
-                    nlopt_set_ftol_rel(opt, p.ftol_rel) == NLOPT_SUCCESS;
+                    nlopt_set_ftol_rel(opt, p.ftol_rel) == NLOPT_SUCCESS &&
+                    nlopt_set_maxtime(opt, time_share) == NLOPT_SUCCESS;
     if (!ok) {
       destroyAll();
       return Status::invalid("mpc: NLopt rejected the solver settings");
@@ -163,15 +233,25 @@ Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
   const std::array<double, 3 * MpcParams::kMaxHorizon> warm = x_;
 
   double cost = 0.0;
-  bool failed = false, budget = false;
+  bool failed = false, budget = false, timed_out = false;
   last_evaluations_ = 0;
+  last_joint_envelope_ = false;
+  const SafetyEnvelopeParams* env = use_env_ ? &env_ : nullptr;
+  auto runJoint = [&](int i) {
+    cb_[i]->problem = problem;
+    cb_[i]->evaluations = 0;
+    const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_[i]), x_.data(), &cost);
+    last_evaluations_ += cb_[i]->evaluations;
+    failed = failed || res < 0;
+    budget = budget || res == NLOPT_MAXEVAL_REACHED;
+    timed_out = timed_out || res == NLOPT_MAXTIME_REACHED;
+  };
   if (!p_.split_axes) {
-    cb_[0]->problem = problem;
-    cb_[0]->evaluations = 0;
-    const nlopt_result res = nlopt_optimize(static_cast<nlopt_opt>(opt_[0]), x_.data(), &cost);
-    last_evaluations_ = cb_[0]->evaluations;
-    failed = res < 0;
-    budget = res == NLOPT_MAXEVAL_REACHED;
+    runJoint(0);
+  } else if (env != nullptr && problem.has_dock) {
+    // J_env couples the axes: the joint problem (see header for why not split-then-joint).
+    last_joint_envelope_ = true;
+    runJoint(3);
   } else {
     const int H = p_.horizon;
     for (int a = 0; a < 3; ++a) {
@@ -183,6 +263,7 @@ Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
       last_evaluations_ += cb_[a]->evaluations;
       failed = failed || res < 0;
       budget = budget || res == NLOPT_MAXEVAL_REACHED;
+      timed_out = timed_out || res == NLOPT_MAXTIME_REACHED;
       cost += c;
       for (int k = 0; k < H; ++k) x_[3 * k + a] = axis_x_[k];
     }
@@ -192,11 +273,11 @@ Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
   for (int i = 0; i < n && finite; ++i) finite = std::isfinite(x_[i]);
   if (failed || !finite) {
     x_ = warm;  // last good plan, already within bounds
-    last_cost_ = mpcCost(p_, problem, x_.data(), nullptr);
+    last_cost_ = mpcCost(p_, problem, x_.data(), nullptr, env);
     last_status_ = StepStatus::kSolverFailed;
   } else {
     last_cost_ = cost;
-    last_status_ = budget ? StepStatus::kSolverBudgetExhausted : StepStatus::kOk;
+    last_status_ = timed_out ? StepStatus::kSolverTimeLimit : budget ? StepStatus::kSolverBudgetExhausted : StepStatus::kOk;
   }
   for (int i = 0; i < n; ++i) x_[i] = std::clamp(x_[i], -p_.max_acc, p_.max_acc);
   std::copy(x_.begin(), x_.begin() + n, plan_.begin());
@@ -204,13 +285,19 @@ Vec3 MpcLaw::solve(const MpcProblem& problem) noexcept {
   return Vec3(plan_[0], plan_[1], plan_[2]);
 }
 
-Command6 MpcLaw::compute(const KinematicState& ds, const Reference& ref, double /*dt_s*/) noexcept {
+Command6 MpcLaw::compute(const KinematicState& ds, const Reference& ref, double /*dt_s*/, const Reference* dock) noexcept {
   MpcProblem pb;
   pb.p0 = ds.pose.position;
   pb.v0 = ds.twist.linear;
   pb.r0 = ref.position;
   pb.rv0 = ref.velocity;
   pb.ra0 = ref.acceleration;
+  if (dock != nullptr) {
+    pb.has_dock = true;
+    pb.q0 = dock->position;
+    pb.qv0 = dock->velocity;
+    pb.qa0 = dock->acceleration;
+  }
   Command6 out;
   out.linear_acc = solve(pb);
   out.angular_acc = attitudeCommand(att_, ds, ref);

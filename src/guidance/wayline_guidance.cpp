@@ -61,6 +61,7 @@ Status GuidanceParams::validate() const {
     return Status::invalid("guidance.max_angular_acc must be in (0, 20], got " + std::to_string(max_angular_acc));
   if (!(brake_gain >= 0.0 && brake_gain <= 10.0))
     return Status::invalid("guidance.brake_gain must be in [0, 10], got " + std::to_string(brake_gain));
+  if (Status s = envelope.validate(); !s) return s;
   return Status::ok();
 }
 
@@ -79,7 +80,7 @@ Status WaylineGuidance::configure(const GuidanceParams& params) {
       case LawType::kPid: s = pid_[i].configure(w.pid, params.attitude); break;
       case LawType::kMpc:
         if (!mpc_[i]) mpc_[i] = std::make_unique<MpcLaw>();
-        s = mpc_[i]->configure(w.mpc, params.attitude);
+        s = mpc_[i]->configure(w.mpc, params.attitude, &params.envelope);
         break;
     }
     if (!s) return Status::invalid("guidance.waypoints[" + std::to_string(i) + "]: " + s.message());
@@ -98,6 +99,7 @@ void WaylineGuidance::reset() noexcept {
     if (mpc_[i]) mpc_[i]->reset();
     was_active_[i] = false;
   }
+  envelope_counters_ = EnvelopeCounters{};
 }
 
 Vec3 WaylineGuidance::closestOnSegment(const Vec3& a, const Vec3& b, const Vec3& p, double* t) noexcept {
@@ -119,8 +121,8 @@ Reference WaylineGuidance::waypointReference(int i, const KinematicState& tauv) 
   return r;
 }
 
-Command6 WaylineGuidance::evalLaw(int i, const KinematicState& ds, const Reference& ref, double dt_s,
-                                  StepStatus* status) noexcept {
+Command6 WaylineGuidance::evalLaw(int i, const KinematicState& ds, const Reference& ref, const Reference& dock,
+                                  double dt_s, StepStatus* status) noexcept {
   if (!was_active_[i]) {  // a law taking over starts from a clean state
     pid_[i].reset();
     if (mpc_[i]) mpc_[i]->reset();
@@ -129,7 +131,7 @@ Command6 WaylineGuidance::evalLaw(int i, const KinematicState& ds, const Referen
     case LawType::kZem: return zem_[i].compute(ds, ref, dt_s);
     case LawType::kPid: return pid_[i].compute(ds, ref, dt_s);
     case LawType::kMpc: {
-      Command6 c = mpc_[i]->compute(ds, ref, dt_s);
+      Command6 c = mpc_[i]->compute(ds, ref, dt_s, &dock);
       *status = worse(*status, mpc_[i]->lastStatus());
       return c;
     }
@@ -187,18 +189,32 @@ GuidanceOutput WaylineGuidance::step(const KinematicState& ds, const KinematicSt
   const double w = std::clamp(d_active / thresholds_[active], 0.0, 1.0);
 
   // Algorithm 1: blend the two laws of the active wayline.
+  const Reference dock = waypointReference(n_ - 1, tauv);
   Command6 g;
-  if (w > 0.0) g = g + evalLaw(active, ds, waypointReference(active, tauv), dt_s, &out.status) * w;
-  if (w < 1.0) g = g + evalLaw(active + 1, ds, waypointReference(active + 1, tauv), dt_s, &out.status) * (1.0 - w);
+  if (w > 0.0) g = g + evalLaw(active, ds, waypointReference(active, tauv), dock, dt_s, &out.status) * w;
+  if (w < 1.0) g = g + evalLaw(active + 1, ds, waypointReference(active + 1, tauv), dock, dt_s, &out.status) * (1.0 - w);
   for (int i = 0; i < n_; ++i) {
     was_active_[i] = (i == active && w > 0.0) || (i == active + 1 && w < 1.0);
   }
 
   g.linear_acc = clampNorm(g.linear_acc, params_.max_linear_acc);
   g.angular_acc = clampNorm(g.angular_acc, params_.max_angular_acc);
+
+  // The safety envelope, after the blend, for every law.
+  out.envelope = applySafetyEnvelope(params_.envelope, g.linear_acc, dock.position - ds.pose.position,
+                                     ds.twist.linear - dock.velocity, dock.acceleration, params_.max_linear_acc);
+  if (params_.envelope.enabled) {
+    ++envelope_counters_.steps;
+    if (out.envelope.status == EnvelopeStatus::kLimited) ++envelope_counters_.limited;
+    if (out.envelope.status == EnvelopeStatus::kSaturated) ++envelope_counters_.saturated;
+    envelope_counters_.max_correction_mps2 =
+        std::max(envelope_counters_.max_correction_mps2, (out.envelope.linear_acc - g.linear_acc).norm());
+  }
+  g.linear_acc = out.envelope.linear_acc;
   if (!g.isFinite()) {  // cannot happen for finite input; never let it out
     out.status = StepStatus::kNonFiniteInput;
     g = brake(ds);
+    out.envelope.linear_acc = g.linear_acc;
   }
   out.command = g;
   out.active_wayline = active;

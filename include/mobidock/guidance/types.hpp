@@ -27,6 +27,7 @@ struct Command6 {
 enum class StepStatus : std::uint8_t {
   kOk = 0,
   kSolverBudgetExhausted,  ///< MPC stopped at its evaluation budget; best iterate used
+  kSolverTimeLimit,        ///< MPC stopped at its time bound (NLopt's clock); best iterate used
   kSolverFailed,           ///< MPC solver failed; the last good plan (shifted) was used
   kInvalidTimeStep,        ///< dt not finite or <= 0; integrators were not advanced
   kNonFiniteInput,         ///< NaN/Inf in the input: a safe braking command was issued
@@ -37,6 +38,7 @@ inline const char* toString(StepStatus s) {
   switch (s) {
     case StepStatus::kOk: return "ok";
     case StepStatus::kSolverBudgetExhausted: return "solver_budget_exhausted";
+    case StepStatus::kSolverTimeLimit: return "solver_time_limit";
     case StepStatus::kSolverFailed: return "solver_failed";
     case StepStatus::kInvalidTimeStep: return "invalid_time_step";
     case StepStatus::kNonFiniteInput: return "non_finite_input";

@@ -21,6 +21,10 @@
 /// the *line* and both laws pull the DS towards it, no point off the final waypoint is an
 /// equilibrium of the blend (test: WaylineBlendDoesNotTrapWherePointBlendDoes).
 ///
+/// After the blend and the acceleration clamp, the safety envelope (safety_envelope.hpp)
+/// limits the closing and relative speed towards the docking point (the last waypoint) as a
+/// function of the distance, whatever law is active; MPC laws also plan within it.
+///
 /// Only the laws of the active wayline are evaluated each step; the others keep their state
 /// (a PID's integral) but are reset when their waypoint becomes active from inactive, so
 /// no stale integral acts on a new reference.
@@ -28,6 +32,7 @@
 #include "mobidock/guidance/docking_metric.hpp"
 #include "mobidock/guidance/escort_pid.hpp"
 #include "mobidock/guidance/mpc.hpp"
+#include "mobidock/guidance/safety_envelope.hpp"
 #include "mobidock/guidance/zem.hpp"
 
 #include <array>
@@ -57,6 +62,7 @@ struct GuidanceParams {
   double max_linear_acc = 0.3;   ///< [m/s^2] final clamp
   double max_angular_acc = 0.5;  ///< [rad/s^2] final clamp
   double brake_gain = 0.5;       ///< [1/s] safe command on bad input: a = -k v
+  SafetyEnvelopeParams envelope;  ///< speed limits towards the docking point, every law
 
   /// The paper's default approach (Sec. V-B): (1, ZEM) 4 m above and slightly behind the
   /// TAUV, (2, PID) 2 m above the docking point, (3, PID or MPC) at the docking point.
@@ -74,6 +80,8 @@ struct GuidanceOutput {
   double weight = 1.0;          ///< w
   double distance_m = 0.0;      ///< d_i
   LawType dominant_law = LawType::kZem;  ///< law with the larger share
+  /// What the safety envelope did; its linear_acc is the command's (after the envelope).
+  EnvelopeResult envelope;
 };
 
 class WaylineGuidance {
@@ -87,13 +95,16 @@ class WaylineGuidance {
   GuidanceOutput step(const KinematicState& ds, const KinematicState& tauv, double dt_s) noexcept;
 
   int waypointCount() const { return n_; }
+  /// Safety-envelope counts since configure() or reset().
+  const EnvelopeCounters& envelopeCounters() const { return envelope_counters_; }
   /// Reference of waypoint i for the given TAUV state.
   Reference waypointReference(int i, const KinematicState& tauv) const noexcept;
   /// Closest point of wayline j to p and its parameter in [0, 1].
   static Vec3 closestOnSegment(const Vec3& a, const Vec3& b, const Vec3& p, double* t = nullptr) noexcept;
 
  private:
-  Command6 evalLaw(int i, const KinematicState& ds, const Reference& ref, double dt_s, StepStatus* status) noexcept;
+  Command6 evalLaw(int i, const KinematicState& ds, const Reference& ref, const Reference& dock, double dt_s,
+                   StepStatus* status) noexcept;
   Command6 brake(const KinematicState& ds) const noexcept;
 
   GuidanceParams params_;
@@ -106,6 +117,7 @@ class WaylineGuidance {
   std::array<EscortPidLaw, GuidanceParams::kMaxWaypoints> pid_{};
   std::array<std::unique_ptr<MpcLaw>, GuidanceParams::kMaxWaypoints> mpc_{};
   std::array<bool, GuidanceParams::kMaxWaypoints> was_active_{};
+  EnvelopeCounters envelope_counters_;
 };
 
 }  // namespace mobidock::guidance
