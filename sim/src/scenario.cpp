@@ -169,6 +169,16 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     f->read("plan_rate_hz", s.filter.plan_rate_hz);
     f->read("plan_speed_sigma_mps", s.filter.plan_speed_sigma_mps);
     f->read("plan_depth_sigma_m", s.filter.plan_depth_sigma_m);
+    f->read("max_predict_step_s", s.filter.max_predict_step_s);
+    f->read("max_gap_s", s.filter.max_gap_s);
+    f->read("future_tolerance_s", s.filter.future_tolerance_s);
+    f->read("log_capacity", s.filter.log_capacity);
+    f->read("coast_after_s", s.filter.coast_after_s);
+    f->read("lost_after_s", s.filter.lost_after_s);
+    f->read("recovery_after_s", s.filter.recovery_after_s);
+    f->read("recovery_min_gated", s.filter.recovery_min_gated);
+    f->read("recovery_speed_sigma_mps", s.filter.recovery_speed_sigma_mps);
+    f->read("plan_max_gated", s.filter.plan_max_gated);
   }
   if (auto su = m.optionalChild("success")) {
     su->read("max_distance_m", s.success.max_distance_m);

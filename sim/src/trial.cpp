@@ -21,6 +21,21 @@ const char* toString(Outcome o) {
   return "unknown";
 }
 
+const char* toString(DsHold h) {
+  switch (h) {
+    case DsHold::kNone: return "none";
+    case DsHold::kNoDsNav: return "no_ds_nav";
+    case DsHold::kTrackLost: return "track_lost";
+  }
+  return "unknown";
+}
+
+DsHold holdFor(bool have_ds_nav, double since_ds_nav_s, double ds_nav_rate_hz, estimation::TrackStatus track) {
+  const double stale_s = std::max(kDsNavStaleS, 5.0 / ds_nav_rate_hz);
+  if (!have_ds_nav || !(since_ds_nav_s <= stale_s)) return DsHold::kNoDsNav;
+  return track == estimation::TrackStatus::kLost ? DsHold::kTrackLost : DsHold::kNone;
+}
+
 std::string defaultDataDir() {
   if (const char* env = std::getenv("MOBIDOCK_DATA_DIR"); env != nullptr && *env != '\0') return env;
   return MOBIDOCK_SOURCE_DIR;
@@ -101,6 +116,17 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   fp.plan.start = scenario_.tauv.start;
   fp.plan.yaw_rad = scenario_.tauv.yaw_rad;
   fp.plan.speed_mps = scenario_.tauv.speed_mps;
+  fp.ds_nav_rate_hz = scenario_.sensors.ds_nav.rate_hz;  // sizes the DS pose history
+  // A fix later than the history is always dropped as too_old: a configuration error.
+  const SensorParams& sp = scenario_.sensors;
+  const std::pair<const char*, double> latencies[] = {{"usbl", sp.usbl.latency_s}, {"telemetry", sp.telemetry.latency_s},
+                                                      {"marker", sp.marker.latency_s}, {"sv_usbl", sp.sv_usbl.latency_s}};
+  for (const auto& [name, latency] : latencies) {
+    if (latency >= fp.history_s && (std::string(name) != "sv_usbl" || sp.sv_usbl.enabled)) {
+      throw std::invalid_argument(scenario_.source + ": filter.history_s (" + std::to_string(fp.history_s) + " s) must exceed sensors." + name +
+                                  ".latency_s (" + std::to_string(latency) + " s), or every such fix is dropped as too_old");
+    }
+  }
   if (Status s = filter_.configure(fp, *ltp_); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
   sensors_->sample(0.0, ds_->kinematics(), tauv_->kinematics(), *bus_);  // first fixes at t = 0
 
@@ -152,13 +178,21 @@ bool Trial::step() {
   // Odometry: everything that has arrived goes to the filter; the DS uses its own latest fix.
   const bool ukf = scenario_.odometry == Odometry::kUkf;
   bus_->deliver(t_, [&](const estimation::Measurement& m) {
-    if (m.kind == estimation::MeasurementKind::kDsNavigation) ds_nav_ = m;
-    if (ukf) filter_.fuse(m);
+    if (m.kind == estimation::MeasurementKind::kDsNavigation) {
+      ds_nav_ = m;
+      have_ds_nav_ = true;
+      ds_nav_arrival_s_ = t_;
+    }
+    if (ukf) (void)filter_.fuse(m, t_);
   });
   geo::KinematicState ds_odom = ds_->kinematics(), tauv_odom = tauv_->kinematics();
   const geo::KinematicState ds_true = ds_odom, tauv_true = tauv_odom;
+  DsHold hold = DsHold::kNone;
+  sample_.track = estimation::TrackStatus::kTracking;
   if (ukf) {
-    filter_.predictTo(t_);
+    (void)filter_.predictTo(t_);
+    sample_.track = filter_.trackStatus();
+    hold = holdFor(have_ds_nav_, t_ - ds_nav_arrival_s_, scenario_.sensors.ds_nav.rate_hz, sample_.track);
     tauv_odom = filter_.estimate();
     ds_odom = geo::KinematicState{};
     ds_odom.pose = ds_nav_.pose;
@@ -178,12 +212,27 @@ bool Trial::step() {
     }
   }
 
-  const guidance::GuidanceOutput g = guidance_.step(ds_odom, tauv_odom, dt_c);
-  if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
   // Water-relative velocity as a DVL water track gives it: the DS's own velocity (its
   // navigation fix under ukf odometry) less the current, which the simulation knows.
   const Vec3 v_water = ds_odom.twist.linear - scenario_.current.velocity(t_);
-  const auto f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+  guidance::GuidanceOutput g;
+  control::ThrusterAllocator<8>::Thrusts f = control::ThrusterAllocator<8>::Thrusts::Zero();
+  if (hold == DsHold::kNone) {
+    g = guidance_.step(ds_odom, tauv_odom, dt_c);
+    if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
+    f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+  } else {
+    // Not stepped, so not faulted: the sample says why (hold) and what was commanded.
+    g.status = guidance::StepStatus::kOk;
+    if (hold == DsHold::kTrackLost) {
+      ++result_.hold_track_lost_steps;
+      g.command.linear_acc = -v_water / kHoldBrakeTauS;
+      g.command.angular_acc = -ds_odom.twist.angular / kHoldBrakeTauS;
+      f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+    } else {
+      ++result_.hold_no_ds_nav_steps;  // no navigation: no basis even for braking
+    }
+  }
   ds_->commandThrusters(f.data(), 8);
   double frac = 0.0;
   for (int i = 0; i < 8; ++i) frac = std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);
@@ -213,6 +262,7 @@ bool Trial::step() {
   sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, guidance::DockingMetricParams{});
   sample_.max_thrust_fraction = frac;
   sample_.contact = contact;
+  sample_.hold = hold;
   result_.min_error_m = std::min(result_.min_error_m, sample_.error.position_m);
 
   if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {

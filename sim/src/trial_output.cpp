@@ -50,11 +50,17 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   j.set("wall_s", wall_s);
   j.set("realtime_factor", wall_s > 0.0 ? r.sim_time_s / wall_s : std::nan(""));
   j.set("guidance_faults", r.guidance_faults);
+  j.set("hold_no_ds_nav_steps", r.hold_no_ds_nav_steps);
+  j.set("hold_track_lost_steps", r.hold_track_lost_steps);
   io::JsonSummary est;
   est.set("tauv_position_rms_m", r.tauv_abs_rms_m);
   est.set("relative_position_rms_close_m", r.rel_rms_close_m);
   est.set("relative_position_rms_far_m", r.rel_rms_far_m);
   est.set("replays", static_cast<std::int64_t>(r.filter.replays));
+  est.set("reinits", static_cast<std::int64_t>(r.filter.reinits));
+  est.set("lost_events", static_cast<std::int64_t>(r.filter.lost_events));
+  est.set("gap_resets", static_cast<std::int64_t>(r.filter.gap_resets));
+  est.set("plan_stopped_s", r.filter.plan_stopped_s);
   for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
     io::JsonSummary c;
     c.set("fused", static_cast<std::int64_t>(r.filter.fused[k]));
@@ -62,6 +68,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
     c.set("too_old", static_cast<std::int64_t>(r.filter.too_old[k]));
     c.set("non_finite", static_cast<std::int64_t>(r.filter.non_finite[k]));
     c.set("no_ds_pose", static_cast<std::int64_t>(r.filter.no_ds_pose[k]));
+    c.set("from_future", static_cast<std::int64_t>(r.filter.from_future[k]));
     est.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
   }
   j.setObject("estimation", est);

@@ -18,6 +18,29 @@ const char* toString(FuseStatus s) {
     case FuseStatus::kNoDsPose: return "no_ds_pose";
     case FuseStatus::kFilterFault: return "filter_fault";
     case FuseStatus::kNotConfigured: return "not_configured";
+    case FuseStatus::kFromFuture: return "from_future";
+    case FuseStatus::kTimeOutOfRange: return "time_out_of_range";
+    case FuseStatus::kReinitialised: return "reinitialised";
+  }
+  return "unknown";
+}
+
+const char* toString(PredictStatus s) {
+  switch (s) {
+    case PredictStatus::kOk: return "ok";
+    case PredictStatus::kNotConfigured: return "not_configured";
+    case PredictStatus::kNonFinite: return "non_finite";
+    case PredictStatus::kTimeOutOfRange: return "time_out_of_range";
+    case PredictStatus::kGapReset: return "gap_reset";
+  }
+  return "unknown";
+}
+
+const char* toString(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kTracking: return "tracking";
+    case TrackStatus::kCoasting: return "coasting";
+    case TrackStatus::kLost: return "lost";
   }
   return "unknown";
 }
@@ -79,48 +102,80 @@ Eigen::Matrix<double, M, 1> subtract(const Eigen::Matrix<double, M, 1>& a, const
 
 }  // namespace
 
+/// DS poses to keep: history_s at the DS navigation rate, with a quarter to spare for jitter.
+int dsPoseCapacity(const TauvFilterParams& p) { return static_cast<int>(std::ceil(1.25 * p.history_s * p.ds_nav_rate_hz)) + 8; }
+
 struct TauvFilter::Impl {
+  explicit Impl(const TauvFilterParams& params)
+      : p(params), snaps(params.log_capacity), log(params.log_capacity), ds(dsPoseCapacity(params)) {}
   TauvFilterParams p;
   const geo::LocalTangentPlane* ltp = nullptr;
   Ukf<TauvState, 12> ukf;
-  Ring<Snapshot> snaps{1024};
-  Ring<Measurement> log{1024};
-  Ring<DsPose> ds{512};
+  Ring<Snapshot> snaps;
+  Ring<Measurement> log;
+  Ring<DsPose> ds;
   std::array<double, 10> gate{};  // by measurement dimension
+  int max_predict_steps = 1;      // per advance(): the stated bound
+  Vec3 water_current = Vec3::Zero();
+  // The first gated position fix since the last fused one (transponder, local frame): with the
+  // latest, it gives the velocity of a re-initialisation from position fixes.
+  bool have_first_gated = false;
+  double first_gated_t = 0.0;
+  Vec3 first_gated_p = Vec3::Zero();
+  Eigen::Matrix3d first_gated_R = Eigen::Matrix3d::Identity();
 };
 
 TauvFilter::TauvFilter() = default;
 TauvFilter::~TauvFilter() = default;
 
 Status TauvFilterParams::validate() const {
-  auto pos = [](const char* n, double v) {
-    return (v > 0.0 && std::isfinite(v)) ? Status::ok() : Status::invalid(std::string("filter.") + n + " must be > 0, got " + std::to_string(v));
+  // One rule for every range: the name, the value and the bounds in the message.
+  auto range = [](const char* n, double v, double lo, double hi, bool lo_open) {
+    const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+    return ok ? Status::ok()
+              : Status::invalid(std::string("filter.") + n + " must be in " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got " + std::to_string(v));
   };
-  for (const Status& s : {pos("accel_noise", accel_noise), pos("angular_accel_noise", angular_accel_noise),
-                          pos("max_predict_step_s", max_predict_step_s), pos("history_s", history_s),
-                          pos("init_position_sigma_m", init_position_sigma_m), pos("init_yaw_sigma_rad", init_yaw_sigma_rad),
-                          pos("init_tilt_sigma_rad", init_tilt_sigma_rad), pos("init_speed_sigma_mps", init_speed_sigma_mps),
-                          pos("init_rate_sigma_radps", init_rate_sigma_radps), pos("plan_speed_sigma_mps", plan_speed_sigma_mps),
-                          pos("plan_depth_sigma_m", plan_depth_sigma_m)}) {
+  auto pos = [&](const char* n, double v, double hi) { return range(n, v, 0.0, hi, true); };
+  // Upper bounds: far beyond any sensible value, so a mistyped exponent is caught.
+  for (const Status& s : {pos("accel_noise", accel_noise, 100.0), pos("angular_accel_noise", angular_accel_noise, 100.0),
+                          range("max_predict_step_s", max_predict_step_s, 1e-3, 1.0, false),
+                          range("history_s", history_s, 0.1, 60.0, false),
+                          pos("init_position_sigma_m", init_position_sigma_m, 1e4), pos("init_yaw_sigma_rad", init_yaw_sigma_rad, 10.0),
+                          pos("init_tilt_sigma_rad", init_tilt_sigma_rad, 10.0), pos("init_speed_sigma_mps", init_speed_sigma_mps, 100.0),
+                          pos("init_rate_sigma_radps", init_rate_sigma_radps, 10.0), pos("plan_speed_sigma_mps", plan_speed_sigma_mps, 100.0),
+                          pos("plan_depth_sigma_m", plan_depth_sigma_m, 1e4), range("ds_position_sigma_m", ds_position_sigma_m, 0.0, 100.0, false),
+                          pos("max_gap_s", max_gap_s, 600.0), range("future_tolerance_s", future_tolerance_s, 0.0, 10.0, false),
+                          range("ds_nav_rate_hz", ds_nav_rate_hz, 0.0, 1000.0, true), pos("coast_after_s", coast_after_s, 3600.0),
+                          range("lost_after_s", lost_after_s, coast_after_s, 3600.0, false),
+                          pos("recovery_after_s", recovery_after_s, 3600.0), pos("recovery_speed_sigma_mps", recovery_speed_sigma_mps, 100.0)}) {
     if (!s) return s;
-  }
-  if (!(ds_position_sigma_m >= 0.0 && std::isfinite(ds_position_sigma_m))) {
-    return Status::invalid("filter.ds_position_sigma_m must be >= 0, got " + std::to_string(ds_position_sigma_m));
   }
   if (!(gate_probability > 0.5 && gate_probability < 1.0))
     return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + std::to_string(gate_probability));
-  if (!(plan_rate_hz >= 0.0 && plan_rate_hz <= 100.0)) return Status::invalid("filter.plan_rate_hz must be in [0, 100]");
-  if (!(history_s <= 60.0)) return Status::invalid("filter.history_s must be <= 60 (the history is fixed-size)");
-  if (!plan.start.allFinite() || !std::isfinite(plan.yaw_rad) || !(plan.speed_mps >= 0.0)) return Status::invalid("filter.plan must be finite");
+  // 0 disables the plan; otherwise at least one per history window (a smaller rate is one
+  // pseudo-measurement per hours: surely a mistake) and at most 100 Hz.
+  if (!(plan_rate_hz == 0.0 || (plan_rate_hz >= 1e-3 && plan_rate_hz <= 100.0)))
+    return Status::invalid("filter.plan_rate_hz must be 0 (off) or in [0.001, 100], got " + std::to_string(plan_rate_hz));
+  if (!(log_capacity >= 16 && log_capacity <= 16384)) return Status::invalid("filter.log_capacity must be in [16, 16384], got " + std::to_string(log_capacity));
+  if (!(recovery_min_gated >= 1 && recovery_min_gated <= 1000))
+    return Status::invalid("filter.recovery_min_gated must be in [1, 1000], got " + std::to_string(recovery_min_gated));
+  if (!(plan_max_gated >= 1 && plan_max_gated <= 1000)) return Status::invalid("filter.plan_max_gated must be in [1, 1000], got " + std::to_string(plan_max_gated));
+  if (std::max(max_gap_s, history_s) / max_predict_step_s > 1e4)
+    return Status::invalid("filter.max_predict_step_s: max(max_gap_s, history_s) / max_predict_step_s must be <= 10000 (the prediction's step bound), got " +
+                           std::to_string(std::max(max_gap_s, history_s) / max_predict_step_s));
+  if (!plan.start.allFinite() || !std::isfinite(plan.yaw_rad) || !(plan.speed_mps >= 0.0 && plan.speed_mps <= 100.0) ||
+      !(std::abs(plan.t0_s) <= kMaxTimeS))
+    return Status::invalid("filter.plan must be finite (speed in [0, 100] m/s, |t0_s| <= 1e9 s)");
   return Status::ok();
 }
 
 Status TauvFilter::configure(const TauvFilterParams& p, const geo::LocalTangentPlane& ltp) {
   configured_ = false;
   if (Status s = p.validate(); !s) return s;
-  auto impl = std::make_unique<Impl>();
-  impl->p = p;
+  auto impl = std::make_unique<Impl>(p);
   impl->ltp = &ltp;
+  impl->max_predict_steps = static_cast<int>(std::ceil(std::max(p.max_gap_s, p.history_s) / p.max_predict_step_s)) + 1;
   if (!impl->ukf.configure(p.ukf)) return Status::invalid("filter.ukf: alpha, kappa give N + lambda <= 0");
   for (int m = 1; m < 10; ++m) impl->gate[m] = chiSquareQuantile(p.gate_probability, m);
   // Prior from the planned course.
@@ -133,8 +188,11 @@ Status TauvFilter::configure(const TauvFilterParams& p, const geo::LocalTangentP
   sd << ps, ps, ps, ts, ts, p.init_yaw_sigma_rad, vs, vs, vs, ws, ws, ws;
   impl->ukf.reset(x, sd.cwiseAbs2().asDiagonal());
   impl_ = std::move(impl);
-  t_ = p.plan.t0_s;
+  t_ = now_ = last_fix_now_ = p.plan.t0_s;
   next_plan_t_ = t_ + (p.plan_rate_hz > 0.0 ? 1.0 / p.plan_rate_hz : 0.0);
+  plan_active_ = p.plan_rate_hz > 0.0;
+  plan_gated_run_ = fixes_since_init_ = gated_run_ = 0;
+  lost_ = reported_lost_ = false;
   counters_ = FilterCounters{};
   configured_ = true;
   snapshot();
@@ -169,34 +227,46 @@ void TauvFilter::snapshot() noexcept {
   }
 }
 
+// Equal steps of at most max_predict_step_s, at most max_predict_steps of them (the callers
+// keep gaps within max(max_gap_s, history_s), so that bound is never what limits a real
+// prediction; it only guarantees the loop's end). The time is set, not summed, so rounding
+// can never stall it.
 void TauvFilter::advance(double t) noexcept {
   Impl& im = *impl_;
-  while (t_ < t) {
-    const double dt = std::min(im.p.max_predict_step_s, t - t_);
-    const Mat12 Q = processNoise(im.p.accel_noise, im.p.angular_accel_noise, dt);
+  if (!(t > t_)) return;
+  const double gap = t - t_;
+  const int n = std::clamp(static_cast<int>(std::ceil(gap / im.p.max_predict_step_s - 1e-9)), 1, im.max_predict_steps);
+  const double dt = gap / n;
+  const Mat12 Q = processNoise(im.p.accel_noise, im.p.angular_accel_noise, dt);
+  for (int i = 0; i < n; ++i) {
     if (im.ukf.predict([dt](const TauvState& x) { return TauvState::propagate(x, dt); }, Q) != UkfStatus::kOk) {
       ++counters_.predict_faults;
     }
-    t_ += dt;
-    if (t - t_ < 1e-12) t_ = t;
   }
+  t_ = t;
 }
 
 std::optional<geo::Pose> TauvFilter::dsPoseAt(double t) const noexcept {
   const Ring<DsPose>& d = impl_->ds;
   if (d.size() == 0) return std::nullopt;
   if (t <= d[0].t) return d[0].t - t < 0.5 ? std::optional<geo::Pose>(d[0].pose) : std::nullopt;
-  for (int i = d.size() - 1; i >= 0; --i) {
-    if (d[i].t <= t) {
-      if (i + 1 == d.size()) return t - d[i].t < 0.5 ? std::optional<geo::Pose>(d[i].pose) : std::nullopt;
-      const double a = (t - d[i].t) / std::max(d[i + 1].t - d[i].t, 1e-9);
-      geo::Pose out;
-      out.position = (1 - a) * d[i].pose.position + a * d[i + 1].pose.position;
-      out.orientation = d[i].pose.orientation.slerp(a, d[i + 1].pose.orientation);
-      return out;
+  // Binary search (the poses are in time order): the last i with d[i].t <= t.
+  int lo = 0, hi = d.size() - 1;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo + 1) / 2;
+    if (d[mid].t <= t) {
+      lo = mid;
+    } else {
+      hi = mid - 1;
     }
   }
-  return std::nullopt;
+  const int i = lo;
+  if (i + 1 == d.size()) return t - d[i].t < 0.5 ? std::optional<geo::Pose>(d[i].pose) : std::nullopt;
+  const double a = (t - d[i].t) / std::max(d[i + 1].t - d[i].t, 1e-9);
+  geo::Pose out;
+  out.position = (1 - a) * d[i].pose.position + a * d[i + 1].pose.position;
+  out.orientation = d[i].pose.orientation.slerp(a, d[i + 1].pose.orientation);
+  return out;
 }
 
 namespace {
@@ -219,7 +289,8 @@ FuseStatus TauvFilter::apply(const Measurement& m) noexcept {
       using V2 = Eigen::Matrix<double, 2, 1>;
       const V2 z(m.range_m, m.pose.position.z());
       const V2 sd(im.p.plan_speed_sigma_mps, im.p.plan_depth_sigma_m);
-      s = im.ukf.update<2>([](const TauvState& x) { return V2(x.v.norm(), x.p.z()); }, subtract<2>, z,
+      const Vec3 c = im.water_current;  // the plan's speed is through the water
+      s = im.ukf.update<2>([&c](const TauvState& x) { return V2((x.v - c).norm(), x.p.z()); }, subtract<2>, z,
                            Eigen::Matrix2d(sd.cwiseAbs2().asDiagonal()), im.gate[2], &nis);
       break;
     }
@@ -318,88 +389,293 @@ FuseStatus TauvFilter::count(MeasurementKind kind, FuseStatus s) noexcept {
     case FuseStatus::kTooOld: ++counters_.too_old[k]; break;
     case FuseStatus::kNoDsPose: ++counters_.no_ds_pose[k]; break;
     case FuseStatus::kFilterFault: ++counters_.faults[k]; break;
+    case FuseStatus::kFromFuture: ++counters_.from_future[k]; break;
+    case FuseStatus::kTimeOutOfRange: ++counters_.time_out_of_range; break;
+    case FuseStatus::kReinitialised: ++counters_.gated[k]; ++counters_.reinits; break;
     case FuseStatus::kStored:
     case FuseStatus::kNotConfigured: break;
   }
   return s;
 }
 
-FuseStatus TauvFilter::fuse(const Measurement& m) noexcept {
+bool TauvFilter::isFix(MeasurementKind k) const noexcept {
+  return k == MeasurementKind::kTelemetry || k == MeasurementKind::kUsblRelative || k == MeasurementKind::kUsblGeographic ||
+         k == MeasurementKind::kMarker;
+}
+
+void TauvFilter::stopPlan() noexcept {
+  if (!plan_active_) return;
+  plan_active_ = false;
+  counters_.plan_stopped_s = t_;
+}
+
+void TauvFilter::setWaterCurrent(const Vec3& current_local) noexcept {
+  if (configured_ && current_local.allFinite()) impl_->water_current = current_local;
+}
+
+TrackStatus TauvFilter::trackStatus() noexcept {
+  if (!configured_) return TrackStatus::kLost;
+  const TauvFilterParams& p = impl_->p;
+  const double since = now_ - last_fix_now_;
+  TrackStatus s = TrackStatus::kTracking;
+  if (lost_ || since > p.lost_after_s || (gated_run_ >= p.recovery_min_gated && since >= p.recovery_after_s)) {
+    s = TrackStatus::kLost;
+  } else if (since > p.coast_after_s) {
+    s = TrackStatus::kCoasting;
+  }
+  if (s == TrackStatus::kLost && !reported_lost_) ++counters_.lost_events;
+  reported_lost_ = s == TrackStatus::kLost;
+  return s;
+}
+
+// Starts over from (x, P) valid at t_valid: the history goes (it holds what the lost estimate
+// made of the past), then the prediction to the filter's time.
+void TauvFilter::restart(const TauvState& x, const Mat12& P, double t_valid) noexcept {
+  Impl& im = *impl_;
+  const double t_end = std::max(t_, t_valid);
+  im.snaps.clear();
+  im.log.clear();
+  im.ukf.reset(x, P);
+  t_ = t_valid;
+  snapshot();
+  advance(t_end);
+  snapshot();
+  stopPlan();
+  last_fix_now_ = now_;
+  fixes_since_init_ = gated_run_ = 0;
+  im.have_first_gated = false;
+  lost_ = false;
+}
+
+// The gap is not integrated (that is what bounds the step): the estimate moves on at its own
+// velocity to t, with the prior's covariance widened by what a speed error of
+// init_speed_sigma_mps does over the gap, and the track is lost until a fix fuses or
+// re-initialises it.
+void TauvFilter::gapReset(double t) noexcept {
+  Impl& im = *impl_;
+  const TauvFilterParams& p = im.p;
+  const double gap = t - t_;
+  TauvState x = im.ukf.state();
+  x.p += gap * x.v;
+  x.w.setZero();
+  Vec12 sd;
+  const double ps = std::hypot(p.init_position_sigma_m, p.init_speed_sigma_mps * gap), ts = p.init_tilt_sigma_rad;
+  const double vs = p.init_speed_sigma_mps, ws = p.init_rate_sigma_radps;
+  sd << ps, ps, ps, ts, ts, p.init_yaw_sigma_rad, vs, vs, vs, ws, ws, ws;
+  im.snaps.clear();
+  im.log.clear();
+  im.ukf.reset(x, sd.cwiseAbs2().asDiagonal());
+  t_ = t;
+  snapshot();
+  ++counters_.gap_resets;
+  fixes_since_init_ = gated_run_ = 0;
+  im.have_first_gated = false;
+  lost_ = true;
+}
+
+namespace {
+
+/// A position fix's transponder position in the local frame and its covariance.
+bool fixPosition(const Measurement& m, const TauvFilterParams& p, const geo::LocalTangentPlane& ltp, const std::optional<geo::Pose>& ds,
+                 Vec3& pos, Eigen::Matrix3d& R) {
+  if (m.kind == MeasurementKind::kUsblGeographic) {
+    pos = ltp.toLocal(m.geodetic);
+    const double sp = std::max(m.position_sigma_m, 1e-3);
+    R = sp * sp * Eigen::Matrix3d::Identity();
+    return true;
+  }
+  if (m.kind != MeasurementKind::kUsblRelative || !ds) return false;
+  const double r = m.range_m, az = m.azimuth_rad, el = m.elevation_rad;
+  const double ca = std::cos(az), sa = std::sin(az), ce = std::cos(el), se = std::sin(el);
+  Eigen::Matrix3d J;
+  J << ce * ca, -r * ce * sa, -r * se * ca, ce * sa, r * ce * ca, -r * se * sa, se, 0.0, r * ce;
+  const double sr = std::max(m.position_sigma_m, 1e-3), sb = std::max(m.angle_sigma_rad, 1e-5);
+  const geo::Pose local_from_usbl = (*ds) * p.ds_usbl;
+  const Eigen::Matrix3d C = local_from_usbl.orientation.toRotationMatrix();
+  pos = local_from_usbl.transformPoint(Vec3(r * ce * ca, r * ce * sa, r * se));
+  R = C * (J * Eigen::Vector3d(sr * sr, sb * sb, sb * sb).asDiagonal() * J.transpose()) * C.transpose() +
+      p.ds_position_sigma_m * p.ds_position_sigma_m * Eigen::Matrix3d::Identity();
+  return true;
+}
+
+}  // namespace
+
+// Re-initialisation from a gated fix: a flat prior updated with the fix alone is the fix, so
+// the state takes the fix's values and the covariance its sigmas; what the fix does not
+// measure comes from the filter's init sigmas (attitude, turn rate) or the gated fixes'
+// track (velocity), so every later fix passes the gate while the estimate settles.
+bool TauvFilter::reinitialiseFrom(const Measurement& m) noexcept {
+  Impl& im = *impl_;
+  const TauvFilterParams& p = im.p;
+  TauvState x = im.ukf.state();
+  x.w.setZero();
+  Mat12 P = Mat12::Zero();
+  const double ws = p.init_rate_sigma_radps;
+  P.block<3, 3>(9, 9) = ws * ws * Eigen::Matrix3d::Identity();
+  if (m.kind == MeasurementKind::kTelemetry) {
+    x.p = im.ltp->toLocal(m.geodetic);
+    x.v = m.velocity;
+    x.q = m.pose.orientation.normalized();
+    const double ps = std::max(m.position_sigma_m, 1e-3), vs = std::max(m.velocity_sigma_mps, 1e-4), as = std::max(m.angle_sigma_rad, 1e-5);
+    P.block<3, 3>(0, 0) = ps * ps * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(3, 3) = as * as * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(6, 6) = vs * vs * Eigen::Matrix3d::Identity();
+  } else {
+    Vec3 pos;
+    Eigen::Matrix3d R;
+    if (!fixPosition(m, p, *im.ltp, dsPoseAt(m.t_valid_s), pos, R)) return false;
+    // The transponder's lever arm under the attitude estimate, whose uncertainty is re-opened.
+    const Vec3 lever = x.q * p.tauv_transponder;
+    x.p = pos - lever;
+    const double tilt = p.init_tilt_sigma_rad, yaw = p.init_yaw_sigma_rad;
+    P.block<3, 3>(0, 0) = R + (lever.squaredNorm() * yaw * yaw) * Eigen::Matrix3d::Identity();
+    const Mat12& P_old = im.ukf.covariance();
+    P.block<3, 3>(3, 3) = P_old.block<3, 3>(3, 3) + Eigen::Vector3d(tilt * tilt, tilt * tilt, yaw * yaw).asDiagonal().toDenseMatrix();
+    const double dt = m.t_valid_s - im.first_gated_t;
+    if (im.have_first_gated && dt >= 2.0) {
+      // Velocity over the gated fixes' track; the turn and the acceleration noise over dt add
+      // to the two fixes' own errors.
+      x.v = (pos - im.first_gated_p) / dt;
+      const double a = p.accel_noise * std::sqrt(dt);
+      P.block<3, 3>(6, 6) = (R + im.first_gated_R) / (dt * dt) + a * a * Eigen::Matrix3d::Identity();
+    } else {
+      x.v.setZero();
+      const double vs = p.recovery_speed_sigma_mps;
+      P.block<3, 3>(6, 6) = vs * vs * Eigen::Matrix3d::Identity();
+    }
+  }
+  if (!x.isFinite() || !P.allFinite()) return false;
+  restart(x, P, m.t_valid_s);
+  return true;
+}
+
+FuseStatus TauvFilter::fuse(const Measurement& m) noexcept { return fuse(m, now_); }
+
+FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
   if (!configured_) return FuseStatus::kNotConfigured;
   Impl& im = *impl_;
-  if (!finiteMeasurement(m)) return count(m.kind, FuseStatus::kNonFinite);
+  if (!finiteMeasurement(m) || !std::isfinite(t_now_s)) return count(m.kind, FuseStatus::kNonFinite);
+  if (std::abs(m.t_valid_s) > kMaxTimeS || std::abs(t_now_s) > kMaxTimeS) return count(m.kind, FuseStatus::kTimeOutOfRange);
+  now_ = std::max(now_, t_now_s);
+  if (m.t_valid_s > now_ + im.p.future_tolerance_s) return count(m.kind, FuseStatus::kFromFuture);
   if (m.kind == MeasurementKind::kDsNavigation) {
     // Keep the DS poses in time order (they arrive in order; an old one is dropped).
     if (im.ds.size() > 0 && m.t_valid_s <= im.ds[im.ds.size() - 1].t) return FuseStatus::kStored;
     im.ds.pushBack(DsPose{m.t_valid_s, m.pose});
     return FuseStatus::kStored;
   }
+  if (m.t_valid_s - t_ > im.p.max_gap_s) gapReset(m.t_valid_s);  // not integrated: see gapReset
   if (m.t_valid_s < t_ - im.p.history_s) return count(m.kind, FuseStatus::kTooOld);
   // Keep the log inside the window.
   while (im.log.size() > 0 && im.log[0].t_valid_s < t_ - im.p.history_s) im.log.popFront();
 
+  FuseStatus result = FuseStatus::kFused;
   if (m.t_valid_s >= t_) {
     advance(m.t_valid_s);
-    const FuseStatus s = apply(m);
+    result = apply(m);
     im.log.pushBack(m);
     snapshot();
-    return count(m.kind, s);
+  } else {
+    // Late: restore the last snapshot strictly before its validity and replay from there.
+    int si = -1;
+    for (int i = im.snaps.size() - 1; i >= 0; --i) {
+      if (im.snaps[i].t < m.t_valid_s) {
+        si = i;
+        break;
+      }
+    }
+    if (si < 0) return count(m.kind, FuseStatus::kTooOld);
+    ++counters_.replays;
+    const double t_end = t_;
+    const Snapshot start = im.snaps[si];
+    im.snaps.truncate(si + 1);
+    im.ukf.reset(start.x, start.P);
+    t_ = start.t;
+    // Insert m into the log in time order (after equal times: arrival order).
+    if (im.log.size() == im.log.capacity()) im.log.popFront();
+    int pos = im.log.size();
+    while (pos > 0 && im.log[pos - 1].t_valid_s > m.t_valid_s) --pos;
+    im.log.pushBack(m);
+    for (int i = im.log.size() - 1; i > pos; --i) im.log[i] = im.log[i - 1];
+    im.log[pos] = m;
+    for (int i = 0; i < im.log.size(); ++i) {  // at most log_capacity entries
+      const Measurement& e = im.log[i];
+      if (e.t_valid_s <= start.t) continue;
+      advance(e.t_valid_s);
+      const FuseStatus s = apply(e);
+      if (i == pos) result = s;
+      snapshot();
+    }
+    advance(t_end);
+    snapshot();  // the replayed ones were counted when first fused
   }
 
-  // Late: restore the last snapshot strictly before its validity and replay from there.
-  int si = -1;
-  for (int i = im.snaps.size() - 1; i >= 0; --i) {
-    if (im.snaps[i].t < m.t_valid_s) {
-      si = i;
-      break;
+  // The plan only stands in for velocity information until the TAUV's own arrives.
+  if (m.kind == MeasurementKind::kTelemetry && (result == FuseStatus::kFused || result == FuseStatus::kRejectedByGate)) stopPlan();
+  if (m.kind == MeasurementKind::kPlannedCourse) {
+    plan_gated_run_ = result == FuseStatus::kRejectedByGate ? plan_gated_run_ + 1 : 0;
+    if (plan_gated_run_ >= im.p.plan_max_gated) stopPlan();
+  }
+  if (isFix(m.kind)) {
+    // The SV's fix is metres wide: it passing the gate while the precise fixes (telemetry, the
+    // DS's USBL, markers) are gated does not make the track consistent.
+    const bool weak = m.kind == MeasurementKind::kUsblGeographic && gated_run_ > 0;
+    if (result == FuseStatus::kFused && !weak) {
+      last_fix_now_ = now_;
+      ++fixes_since_init_;
+      gated_run_ = 0;
+      im.have_first_gated = false;
+      lost_ = false;
+    } else if (result == FuseStatus::kRejectedByGate) {
+      ++gated_run_;
+      Vec3 pos;
+      Eigen::Matrix3d R;
+      if (!im.have_first_gated && fixPosition(m, im.p, *im.ltp, dsPoseAt(m.t_valid_s), pos, R)) {
+        im.have_first_gated = true;
+        im.first_gated_t = m.t_valid_s;
+        im.first_gated_p = pos;
+        im.first_gated_R = R;
+      }
+      const bool persistent = gated_run_ >= im.p.recovery_min_gated && now_ - last_fix_now_ >= im.p.recovery_after_s;
+      if ((lost_ || fixes_since_init_ == 0 || persistent) && reinitialiseFrom(m)) result = FuseStatus::kReinitialised;
     }
   }
-  if (si < 0) return count(m.kind, FuseStatus::kTooOld);
-  ++counters_.replays;
-  const double t_end = t_;
-  const Snapshot start = im.snaps[si];
-  im.snaps.truncate(si + 1);
-  im.ukf.reset(start.x, start.P);
-  t_ = start.t;
-  // Insert m into the log in time order (after equal times: arrival order).
-  if (im.log.size() == im.log.capacity()) im.log.popFront();
-  int pos = im.log.size();
-  while (pos > 0 && im.log[pos - 1].t_valid_s > m.t_valid_s) --pos;
-  im.log.pushBack(m);
-  for (int i = im.log.size() - 1; i > pos; --i) im.log[i] = im.log[i - 1];
-  im.log[pos] = m;
-  FuseStatus result = FuseStatus::kFused;
-  for (int i = 0; i < im.log.size(); ++i) {
-    const Measurement& e = im.log[i];
-    if (e.t_valid_s <= start.t) continue;
-    advance(e.t_valid_s);
-    const FuseStatus s = apply(e);
-    if (i == pos) result = s;
-    snapshot();
-  }
-  advance(t_end);
-  snapshot();
-  return count(m.kind, result);  // the replayed ones were counted when first fused
+  return count(m.kind, result);
 }
 
-void TauvFilter::predictTo(double t_s) noexcept {
-  if (!configured_ || !std::isfinite(t_s)) return;
+PredictStatus TauvFilter::predictTo(double t_s) noexcept {
+  if (!configured_) return PredictStatus::kNotConfigured;
+  if (!std::isfinite(t_s)) return PredictStatus::kNonFinite;
+  if (std::abs(t_s) > kMaxTimeS) {
+    ++counters_.time_out_of_range;
+    return PredictStatus::kTimeOutOfRange;
+  }
+  now_ = std::max(now_, t_s);
   const TauvFilterParams& p = impl_->p;
-  if (p.plan_rate_hz > 0.0) {
-    while (next_plan_t_ <= t_s) {
+  if (t_s - t_ > p.max_gap_s) {
+    gapReset(t_s);
+    next_plan_t_ = t_s;
+    return PredictStatus::kGapReset;
+  }
+  if (plan_active_) {
+    // Catch up with at most two pseudo-measurements per call: the missed ones are skipped.
+    const double period = 1.0 / p.plan_rate_hz;
+    if (t_s - next_plan_t_ > period) next_plan_t_ += std::floor((t_s - next_plan_t_) / period) * period;
+    for (int i = 0; i < 2 && plan_active_ && next_plan_t_ <= t_s; ++i) {
       Measurement m;
       m.kind = MeasurementKind::kPlannedCourse;
       m.t_valid_s = next_plan_t_;
       m.range_m = p.plan.speed_mps;
       m.pose.position.z() = p.plan.start.z();
       fuse(m);
-      next_plan_t_ += 1.0 / p.plan_rate_hz;
+      next_plan_t_ += period;
     }
   }
   if (t_s > t_) {
     advance(t_s);
     snapshot();
   }
+  return PredictStatus::kOk;
 }
 
 }  // namespace mobidock::estimation

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <array>
+#include <optional>
 #include <random>
 
 namespace mobidock::estimation {
@@ -390,6 +391,288 @@ TEST(TauvFilter, RejectsBadParameters) {
   p.ds_position_sigma_m = -0.01;
   EXPECT_NE(f.configure(p, ltp).message().find("filter.ds_position_sigma_m"), std::string::npos);
   EXPECT_EQ(f.fuse(Measurement{}), FuseStatus::kNotConfigured);
+}
+
+// --- Issue #10: losing the TAUV, bounds, the DS pose history, validation -------------------
+
+// A TAUV carried by a current: heading east at the plan's 0.5 m/s through the water, set north
+// by 1.4 m/s, so over the ground it makes (0.5, 1.4) m/s (the issue's cross-current case).
+// Telemetry every 2 s and USBL every second, both 1 s late, as in the scenarios.
+struct CurrentScene {
+  geo::LocalTangentPlane ltp{kOrigin};
+  TauvFilterParams p = baseParams();
+  TauvFilter f;
+  std::mt19937_64 rng{11};
+  std::normal_distribution<double> n{0.0, 1.0};
+  Vec3 v_ground = Vec3(0.5, 1.4, 0.0);
+  bool telemetry = true, usbl = true;
+  explicit CurrentScene(double plan_rate_hz = 1.0) {
+    p.plan_rate_hz = plan_rate_hz;
+    p.init_position_sigma_m = 5.0;
+    EXPECT_TRUE(f.configure(p, ltp));
+  }
+  Vec3 truthAt(double t) const { return p.plan.start + t * v_ground; }
+  Measurement dsNav(double t) const {
+    Measurement m;
+    m.kind = MeasurementKind::kDsNavigation;
+    m.t_valid_s = t;
+    m.pose.position = truthAt(t) + Vec3(-20, 15, 15);
+    return m;
+  }
+  Measurement tel(double t) {
+    Measurement m;
+    m.kind = MeasurementKind::kTelemetry;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.5;
+    m.velocity_sigma_mps = 0.02;
+    m.angle_sigma_rad = 0.005;
+    m.geodetic = ltp.toGeodetic(truthAt(t) + 0.5 * Vec3(n(rng), n(rng), n(rng)));
+    m.velocity = v_ground + 0.02 * Vec3(n(rng), n(rng), n(rng));
+    return m;
+  }
+  Measurement usblFix(double t) {
+    const geo::Pose u = dsNav(t).pose * p.ds_usbl;
+    const Vec3 rel = u.inverse().transformPoint(truthAt(t) + p.tauv_transponder);
+    Measurement m;
+    m.kind = MeasurementKind::kUsblRelative;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.1;
+    m.angle_sigma_rad = 0.0087;
+    m.range_m = rel.norm() + 0.1 * n(rng);
+    m.azimuth_rad = std::atan2(rel.y(), rel.x()) + 0.0087 * n(rng);
+    m.elevation_rad = std::atan2(rel.z(), std::hypot(rel.x(), rel.y())) + 0.0087 * n(rng);
+    return m;
+  }
+  /// Runs to t1 at 10 Hz, the fixes arriving 1 s after their validity.
+  void runTo(double t1) {
+    for (int k = static_cast<int>(std::lround(f.time() / kDt)) + 1; k * kDt <= t1 + 1e-9; ++k) {
+      const double t = k * kDt;
+      f.fuse(dsNav(t), t);
+      if (telemetry && k % 20 == 10) f.fuse(tel(t - 1.0), t);
+      if (usbl && k % 10 == 0 && t > 1.0) f.fuse(usblFix(t - 1.0), t);
+      f.predictTo(t);
+    }
+  }
+};
+
+// Item 1: the planned speed is through the water; in a 1.4 m/s cross current the estimate
+// used to be dragged back to 0.5 m/s along the heading and every fix was gated for good.
+TEST(TauvFilterRecovery, CrossCurrentDoesNotLoseTheTauv) {
+  CurrentScene s;
+  s.runTo(120.0);
+  const int tel = static_cast<int>(MeasurementKind::kTelemetry), usbl = static_cast<int>(MeasurementKind::kUsblRelative);
+  EXPECT_LT((s.f.state().p - s.truthAt(120.0)).norm(), 1.0);
+  EXPECT_LT((s.f.state().v - s.v_ground).norm(), 0.1);
+  EXPECT_GT(s.f.counters().fused[tel], 50u);
+  EXPECT_GT(s.f.counters().fused[usbl], 100u);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_GE(s.f.counters().plan_stopped_s, 0.0) << "the plan stops at the first telemetry";
+  EXPECT_LE(s.f.counters().plan_stopped_s, 3.0);
+}
+
+// Item 1: with USBL alone (no telemetry) the plan is the only velocity information; when it
+// disagrees with the fixes it is gated and stops, the fixes re-initialise the filter.
+TEST(TauvFilterRecovery, UsblAloneInACurrentRecoversFromThePositionFixes) {
+  CurrentScene s;
+  s.telemetry = false;
+  s.runTo(120.0);
+  EXPECT_LT((s.f.state().p - s.truthAt(120.0)).norm(), 1.0);
+  EXPECT_LT((s.f.state().v - s.v_ground).norm(), 0.15);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+}
+
+// Item 1: a wrong estimate (here, 40 m off with a confident covariance) and fixes that are all
+// gated: after recovery_after_s (and recovery_min_gated fixes) the filter re-initialises from
+// the telemetry, with the sender's sigmas, and tracks again.
+TEST(TauvFilterRecovery, PersistentlyGatedFixesReinitialiseFromTelemetry) {
+  CurrentScene s(0.0);
+  s.p.plan.start = Vec3(40, 0, -20);
+  s.p.init_position_sigma_m = 0.3;
+  s.p.init_speed_sigma_mps = 0.02;
+  ASSERT_TRUE(s.f.configure(s.p, s.ltp));
+  s.p.plan.start = Vec3(0, 0, -20);  // the truth's
+  s.usbl = false;
+  // The first telemetry (valid at 2 s, arriving at 3 s; the one valid at 0 predates the
+  // filter) is gated and no fix was ever fused: re-initialised at once.
+  s.runTo(2.9);
+  EXPECT_EQ(s.f.counters().reinits, 0u);
+  s.runTo(3.0);
+  EXPECT_EQ(s.f.counters().reinits, 1u);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_LT((s.f.state().p - s.truthAt(3.0)).norm(), 2.5);
+  // Its variance: the telemetry's 0.5 m, predicted 1 s with the velocity's 0.02 m/s.
+  EXPECT_NEAR(s.f.covariance()(0, 0), 0.25 + 0.02 * 0.02, 0.002);
+  // Later: a jump of the fixes by 30 m (the estimate is now the wrong one). Gated for
+  // recovery_after_s, then lost, then re-initialised from the next telemetry.
+  s.runTo(30.0);
+  const std::uint32_t before = s.f.counters().reinits;
+  s.p.plan.start = Vec3(0, 30, -20);
+  // The last fix fused arrived at 29 s (valid 28); the ones after the jump are gated.
+  s.runTo(34.9);
+  EXPECT_EQ(s.f.counters().reinits, before) << "not before recovery_after_s";
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
+  s.runTo(35.0);  // the third gated telemetry, 6 s after the last fused fix
+  EXPECT_EQ(s.f.counters().reinits, before + 1);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_LT((s.f.state().p - s.truthAt(35.0)).norm(), 2.5);
+  s.runTo(60.0);
+  EXPECT_LT((s.f.state().p - s.truthAt(60.0)).norm(), 1.0);
+  EXPECT_EQ(s.f.counters().reinits, before + 1);
+}
+
+// Item 1: tracking, coasting after coast_after_s without a fix, lost after lost_after_s.
+TEST(TauvFilterRecovery, TrackCoastsThenIsLostWithoutFixes) {
+  CurrentScene s(0.0);
+  s.runTo(10.0);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  s.telemetry = s.usbl = false;  // last fix fused at t = 10 (telemetry valid 9, arriving 10)
+  s.runTo(14.9);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  s.runTo(15.1);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
+  s.runTo(39.9);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
+  s.runTo(40.1);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kLost);
+}
+
+// Item 1: the plan's speed is through the water: with the current given, the plan agrees with
+// a TAUV carried by it; without, the same state is gated and the plan stops after
+// plan_max_gated updates.
+TEST(TauvFilterRecovery, PlanSpeedIsThroughTheWaterWhenTheCurrentIsGiven) {
+  for (const bool given : {true, false}) {
+    TauvFilterParams p = baseParams();
+    p.plan_rate_hz = 1.0;
+    p.plan.yaw_rad = 0.0;
+    p.init_speed_sigma_mps = 0.01;
+    const geo::LocalTangentPlane ltp(kOrigin);
+    TauvFilter f;
+    ASSERT_TRUE(f.configure(p, ltp));
+    // The prior is the plan's 0.5 m/s east; give the current that makes its ground speed 1.49.
+    const Vec3 c(0.0, 1.4, 0.0);
+    if (given) f.setWaterCurrent(c);
+    // Water-relative speed of the prior state: |(0.5, 0) - c| = 1.487 with c, 0.5 without; the
+    // plan says 0.5. So here the *given* current makes the plan disagree: the check is on the
+    // model, |v - c|.
+    for (int k = 1; k <= 5; ++k) f.predictTo(k * 1.0);
+    const int plan = static_cast<int>(MeasurementKind::kPlannedCourse);
+    if (given) {
+      EXPECT_EQ(f.counters().gated[plan], 3u);
+      EXPECT_GE(f.counters().plan_stopped_s, 0.0);
+    } else {
+      EXPECT_EQ(f.counters().fused[plan], 5u);
+      EXPECT_NEAR(f.lastNis(), 0.0, 0.05);
+      EXPECT_LT(f.counters().plan_stopped_s, 0.0);
+    }
+  }
+}
+
+// Item 2: a prediction over a gap beyond max_gap_s is not integrated (it took 3.3 s at 1e5 s
+// and never returned at 1e9): the filter jumps, resets its covariance and reports the track
+// lost; times beyond kMaxTimeS are rejected.
+TEST(TauvFilterBounds, HugeGapsResetAndHugeTimesAreRejected) {
+  Scene s;
+  s.runTo(0.0, 1.0);
+  EXPECT_EQ(s.f.predictTo(1e5), PredictStatus::kGapReset);
+  EXPECT_EQ(s.f.time(), 1e5);
+  EXPECT_EQ(s.f.counters().gap_resets, 1u);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kLost);
+  EXPECT_GT(s.f.covariance()(0, 0), 1e3) << "sigma grows with the gap";
+  EXPECT_TRUE(s.f.state().isFinite());
+  EXPECT_EQ(s.f.predictTo(1e9), PredictStatus::kGapReset);
+  EXPECT_EQ(s.f.predictTo(2e9), PredictStatus::kTimeOutOfRange);
+  EXPECT_EQ(s.f.predictTo(1e16), PredictStatus::kTimeOutOfRange);
+  EXPECT_EQ(s.f.time(), 1e9);
+  EXPECT_EQ(s.f.predictTo(std::nan("")), PredictStatus::kNonFinite);
+  Measurement m = s.usbl(1.0);
+  m.t_valid_s = 1e16;
+  EXPECT_EQ(s.f.fuse(m, 1e16), FuseStatus::kTimeOutOfRange);
+  EXPECT_EQ(s.f.counters().time_out_of_range, 3u);
+}
+
+// Item 2: a finite but future-stamped measurement was accepted, after which every real fix
+// was too_old. Now it is rejected and counted, and the real fixes keep fusing.
+TEST(TauvFilterBounds, FutureStampedMeasurementIsRejectedAndCounted) {
+  Scene s;
+  s.runTo(0.0, 5.0);
+  Measurement future = s.usbl(5.0);
+  future.t_valid_s = 5.0 + 1000.0;
+  EXPECT_EQ(s.f.fuse(future, 5.0), FuseStatus::kFromFuture);
+  EXPECT_EQ(s.f.counters().from_future[static_cast<int>(MeasurementKind::kUsblRelative)], 1u);
+  Measurement ds_future = s.dsNav(5.0);
+  ds_future.t_valid_s = 500.0;
+  EXPECT_EQ(s.f.fuse(ds_future, 5.0), FuseStatus::kFromFuture);
+  EXPECT_NEAR(s.f.time(), 5.0, 1e-9);
+  s.runTo(5.0, 6.0);
+  EXPECT_EQ(s.f.fuse(s.usbl(5.5), 6.0), FuseStatus::kFused);
+  // Within future_tolerance_s (0.5 s) of now: accepted (clocks are not exact).
+  EXPECT_EQ(s.f.fuse(s.usbl(6.4), 6.0), FuseStatus::kFused);
+  EXPECT_EQ(s.f.counters().too_old[static_cast<int>(MeasurementKind::kUsblRelative)], 0u);
+}
+
+// Item 2: the plan's pseudo-measurements catch up with at most two per call (a 9 s step at
+// 100 Hz queued 900 of them).
+TEST(TauvFilterBounds, PlanCatchUpIsBounded) {
+  const geo::LocalTangentPlane ltp(kOrigin);
+  TauvFilterParams p = baseParams();
+  p.plan_rate_hz = 100.0;
+  TauvFilter f;
+  ASSERT_TRUE(f.configure(p, ltp));
+  EXPECT_EQ(f.predictTo(9.0), PredictStatus::kOk);
+  const int plan = static_cast<int>(MeasurementKind::kPlannedCourse);
+  EXPECT_LE(f.counters().fused[plan] + f.counters().gated[plan], 2u);
+  EXPECT_GE(f.counters().fused[plan], 1u);
+  EXPECT_EQ(f.predictTo(9.1), PredictStatus::kOk);
+  EXPECT_LE(f.counters().fused[plan] + f.counters().gated[plan], 4u);
+}
+
+// Item 6: the DS pose history covers history_s at the DS navigation rate. At 1 kHz with an
+// 8 s old USBL fix the 512 poses kept before covered 0.5 s: every fix was no_ds_pose.
+TEST(TauvFilterBounds, DsPoseHistoryCoversTheWindowAtOneKilohertz) {
+  Scene s;
+  s.p.ds_nav_rate_hz = 1000.0;
+  ASSERT_TRUE(s.f.configure(s.p, s.ltp));
+  for (int k = 1; k <= 10000; ++k) s.f.fuse(s.dsNav(k * 1e-3), k * 1e-3);
+  s.f.predictTo(10.0);
+  // The interpolated pose at an odd time is the straight line's (closed form: the DS rides
+  // 8 m above a TAUV moving at 0.5 m/s east).
+  const std::optional<geo::Pose> d = s.f.dsPoseAt(2.0004);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(d->position.x(), s.at(2.0004).p.x(), 1e-9);
+  EXPECT_NEAR(d->position.z(), s.at(2.0004).p.z() + 8.0, 1e-9);
+  EXPECT_EQ(s.f.fuse(s.usbl(2.0), 10.0), FuseStatus::kFused);
+  EXPECT_EQ(s.f.counters().no_ds_pose[static_cast<int>(MeasurementKind::kUsblRelative)], 0u);
+}
+
+// Items 2 and 7: values that passed validation but make no sense are errors naming the key.
+TEST(TauvFilterBounds, RejectsParametersThatMakeNoSense) {
+  const geo::LocalTangentPlane ltp(kOrigin);
+  struct Case {
+    const char* key;
+    void (*set)(TauvFilterParams&);
+  };
+  const Case cases[] = {
+      {"filter.max_predict_step_s", [](TauvFilterParams& p) { p.max_predict_step_s = 1e-300; }},
+      {"filter.history_s", [](TauvFilterParams& p) { p.history_s = 1e-300; }},
+      {"filter.plan_rate_hz", [](TauvFilterParams& p) { p.plan_rate_hz = 1e-300; }},
+      {"filter.accel_noise", [](TauvFilterParams& p) { p.accel_noise = 1e300; }},
+      {"filter.init_position_sigma_m", [](TauvFilterParams& p) { p.init_position_sigma_m = 1e300; }},
+      {"filter.max_gap_s", [](TauvFilterParams& p) { p.max_gap_s = 0.0; }},
+      {"filter.future_tolerance_s", [](TauvFilterParams& p) { p.future_tolerance_s = -1.0; }},
+      {"filter.ds_nav_rate_hz", [](TauvFilterParams& p) { p.ds_nav_rate_hz = 1e6; }},
+      {"filter.lost_after_s", [](TauvFilterParams& p) { p.lost_after_s = 1.0; }},  // below coast_after_s
+      {"filter.log_capacity", [](TauvFilterParams& p) { p.log_capacity = 0; }},
+      {"filter.max_predict_step_s", [](TauvFilterParams& p) { p.max_predict_step_s = 1e-3; p.max_gap_s = 600.0; }},
+  };
+  for (const Case& c : cases) {
+    TauvFilterParams p = baseParams();
+    c.set(p);
+    TauvFilter f;
+    const Status st = f.configure(p, ltp);
+    EXPECT_FALSE(st) << c.key;
+    EXPECT_NE(st.message().find(c.key), std::string::npos) << st.message();
+  }
+  EXPECT_TRUE(TauvFilter().configure(baseParams(), ltp));
 }
 
 }  // namespace

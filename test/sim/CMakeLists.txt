@@ -5,6 +5,7 @@ add_executable(mobidock_sim_tests
   urdf_test.cpp
   scenario_test.cpp
   trial_test.cpp
+  odometry_path_test.cpp
 )
 target_link_libraries(mobidock_sim_tests PRIVATE mobidock::sim GTest::gtest_main)
 target_compile_options(mobidock_sim_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

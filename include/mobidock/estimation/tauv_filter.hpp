@@ -21,6 +21,32 @@
 /// - **Gating**: normalized innovation squared against the chi-square quantile of
 ///   `gate_probability` for the measurement's dimension; rejected measurements are counted.
 /// - **Bad input**: NaN/Inf measurements are rejected with a status; the state is never touched.
+///   Times beyond +-kMaxTimeS, and measurements valid later than the filter's notion of now
+///   (the latest time given to predictTo() or fuse()) by more than `future_tolerance_s`, are
+///   rejected with a status and counted.
+/// - **Track status and recovery** (trackStatus()): tracking while position-bearing fixes
+///   (telemetry, USBL, SV USBL, markers) are fused; coasting after `coast_after_s` without one;
+///   lost after `lost_after_s` without one, after a gap longer than `max_gap_s`, or when every
+///   fix for `recovery_after_s` (and at least `recovery_min_gated` of them) was gated and none
+///   could re-initialise the filter. Recovery: when fixes are gated like that (at once if no
+///   fix was fused since the (re-)initialisation, or the track is lost), the filter
+///   re-initialises from the gated fix itself: from telemetry, its full pose and velocity with
+///   the sender's own sigmas; from a USBL or SV fix, the position with the fix's covariance and
+///   the velocity from the first and last gated position fixes of the run (or zero, with
+///   `recovery_speed_sigma_mps`). The history is cleared; counted in `reinits`.
+/// - **The plan in a current**: the planned speed is through the water, so the pseudo-
+///   measurement is |v - c| with c the water current given by setWaterCurrent() (zero until
+///   then). It only stands in for velocity information: it stops for good at the first
+///   telemetry (the TAUV's own velocity over ground, 10x more precise), after
+///   `plan_max_gated` consecutive gated plan updates (it disagrees with the fixes), or at a
+///   re-initialisation.
+///
+/// Bounds (every loop in a step, whatever the input values): a prediction takes at most
+/// ceil(max(max_gap_s, history_s) / max_predict_step_s) UKF steps (validated <= 10^4); a gap
+/// longer than `max_gap_s` is not integrated (the filter jumps, with a reset covariance,
+/// status kGapReset); the plan catches up with at most two pseudo-measurements per call
+/// (missed ones are skipped); a late measurement replays at most `log_capacity` entries; the
+/// DS pose look-up is a binary search over ceil(1.25 history_s ds_nav_rate_hz) + 8 poses.
 ///
 /// configure() allocates (the history); fuse() and predictTo() are noexcept and allocate
 /// nothing.
@@ -46,8 +72,32 @@ enum class FuseStatus : std::uint8_t {
   kNoDsPose,          ///< a relative measurement with no DS pose known at its time
   kFilterFault,       ///< the UKF could not apply it (covariance); state unchanged
   kNotConfigured,
+  kFromFuture,        ///< valid later than now + future_tolerance_s: rejected, counted
+  kTimeOutOfRange,    ///< |t| > kMaxTimeS (where t + dt == t looms): rejected, counted
+  kReinitialised,     ///< gated, but the track was lost: the filter re-initialised from it
 };
 const char* toString(FuseStatus s);
+
+enum class PredictStatus : std::uint8_t {
+  kOk = 0,
+  kNotConfigured,
+  kNonFinite,        ///< t not finite: nothing done
+  kTimeOutOfRange,   ///< |t| > kMaxTimeS: nothing done
+  kGapReset,         ///< t more than max_gap_s ahead: jumped there, covariance reset, track lost
+};
+const char* toString(PredictStatus s);
+
+/// What the guidance may do with the estimate: steer on it (tracking, coasting) or not (lost).
+enum class TrackStatus : std::uint8_t {
+  kTracking = 0,  ///< a position-bearing fix fused within coast_after_s
+  kCoasting,      ///< none for coast_after_s: prediction only, uncertainty growing
+  kLost,          ///< none for lost_after_s, a gap reset, or all fixes gated for recovery_after_s
+};
+const char* toString(TrackStatus s);
+
+/// Times beyond this magnitude are rejected: at 1e9 s (31 years) a double still resolves
+/// 1.2e-7 s, well below the smallest prediction step (1e-3 s).
+constexpr double kMaxTimeS = 1e9;
 
 struct PlannedCourse {
   double t0_s = 0.0;              ///< time of the plan's start point
@@ -60,9 +110,20 @@ struct TauvFilterParams {
   UkfParams ukf;
   double accel_noise = 0.02;           ///< [m/s^2/sqrt(Hz)] white acceleration of the TAUV
   double angular_accel_noise = 0.005;  ///< [rad/s^2/sqrt(Hz)]
-  double max_predict_step_s = 0.1;
-  double history_s = 10.0;             ///< how late a measurement may be and still be fused
+  double max_predict_step_s = 0.1;     ///< [s] in [1e-3, 1]
+  double history_s = 10.0;             ///< [s] how late a measurement may be and still be fused, [0.1, 60]
   double gate_probability = 0.999;
+  double max_gap_s = 10.0;             ///< [s] a longer prediction is not integrated: kGapReset, (0, 600]
+  double future_tolerance_s = 0.5;     ///< [s] how far past now a time of validity may be, [0, 10]
+  int log_capacity = 1024;             ///< measurements (and snapshots) kept for replays, [16, 16384]
+  double ds_nav_rate_hz = 10.0;        ///< [Hz] DS navigation rate: sizes the DS pose history, (0, 1000]
+  // Track status and recovery.
+  double coast_after_s = 5.0;          ///< [s] no fix fused for this long: coasting, > 0
+  double lost_after_s = 30.0;          ///< [s] no fix fused for this long: lost, >= coast_after_s
+  double recovery_after_s = 6.0;       ///< [s] every fix gated for this long: re-initialise, > 0
+  int recovery_min_gated = 3;          ///< ... and at least this many gated fixes, >= 1
+  double recovery_speed_sigma_mps = 1.5;  ///< [m/s] velocity sigma of a re-init without velocity, > 0
+  int plan_max_gated = 3;              ///< consecutive gated plan updates that stop the plan, >= 1
   // Sensor geometry, body frames.
   geo::Pose ds_usbl;                   ///< T_ds_from_usbl
   geo::Pose ds_camera;                 ///< T_ds_from_camera
@@ -87,8 +148,14 @@ struct TauvFilterParams {
 /// re-applied during a replay is not counted again).
 struct FilterCounters {
   std::array<std::uint32_t, kMeasurementKinds> fused{}, gated{}, non_finite{}, too_old{}, no_ds_pose{}, faults{};
+  std::array<std::uint32_t, kMeasurementKinds> from_future{};
   std::uint32_t replays = 0;
   std::uint32_t predict_faults = 0;  ///< predictions the UKF refused (state kept)
+  std::uint32_t time_out_of_range = 0;  ///< fuse() or predictTo() calls with |t| > kMaxTimeS
+  std::uint32_t gap_resets = 0;      ///< predictions longer than max_gap_s
+  std::uint32_t reinits = 0;         ///< recoveries: re-initialised from a gated fix
+  std::uint32_t lost_events = 0;     ///< transitions into TrackStatus::kLost (seen by trackStatus())
+  double plan_stopped_s = -1.0;      ///< filter time when the plan pseudo-measurement stopped (-1: never)
 };
 
 class TauvFilter {
@@ -102,9 +169,17 @@ class TauvFilter {
   Status configure(const TauvFilterParams& p, const geo::LocalTangentPlane& ltp);
 
   /// Fuses (or stores, for DS navigation) one measurement at its time of validity.
+  /// @param t_now_s the caller's time now [s] (the arrival time); advances the filter's notion
+  ///        of now, against which future-stamped measurements are rejected.
+  FuseStatus fuse(const Measurement& m, double t_now_s) noexcept;
+  /// As above, against the filter's notion of now (the latest time given to it).
   FuseStatus fuse(const Measurement& m) noexcept;
   /// Predicts to t_s (no-op for t_s <= time()), applying planned-course pseudo-measurements.
-  void predictTo(double t_s) noexcept;
+  PredictStatus predictTo(double t_s) noexcept;
+  /// The water current [m/s, local] for the plan's through-water speed (zero until given).
+  void setWaterCurrent(const Vec3& current_local) noexcept;
+  /// Tracking, coasting or lost, at the filter's notion of now. Real-time safe.
+  TrackStatus trackStatus() noexcept;
 
   double time() const { return t_; }
   const TauvState& state() const;
@@ -124,10 +199,24 @@ class TauvFilter {
   FuseStatus count(MeasurementKind kind, FuseStatus s) noexcept;  // the one place counters move
   void snapshot() noexcept;
 
+  bool isFix(MeasurementKind k) const noexcept;
+  bool reinitialiseFrom(const Measurement& m) noexcept;
+  void restart(const TauvState& x, const Mat12& P, double t_valid) noexcept;
+  void gapReset(double t) noexcept;
+  void stopPlan() noexcept;
+
   std::unique_ptr<Impl> impl_;
   bool configured_ = false;
   double t_ = 0.0;
+  double now_ = 0.0;               // the latest time the caller gave
   double next_plan_t_ = 0.0;
+  bool plan_active_ = false;
+  int plan_gated_run_ = 0;
+  double last_fix_now_ = 0.0;      // now when a position-bearing fix was last fused (or the (re-)init)
+  int fixes_since_init_ = 0;
+  int gated_run_ = 0;              // position-bearing fixes gated since the last fused one
+  bool lost_ = false;              // a gap reset: lost until the next fix fuses or re-initialises
+  bool reported_lost_ = false;
   double last_nis_ = 0.0;
   FilterCounters counters_;
 };

@@ -12,6 +12,14 @@
 /// Bullet contact. Odometry "ukf" (default): the TAUV estimate of estimation::TauvFilter fed
 /// by everything the bus delivers, and the DS's own latest navigation fix; "truth": the true
 /// states, for comparison (labelled so in every output).
+///
+/// The DS holds off rather than steer on what it does not know (ukf odometry; the truth
+/// odometry never holds): before its first own navigation fix, and when no new one has
+/// arrived for kDsNavStaleS or 5 navigation periods (whichever is longer), it commands zero
+/// thrust and the guidance is not stepped (DsHold::kNoDsNav); while the filter reports the
+/// TAUV's track lost (estimation::TrackStatus::kLost) it brakes to rest in the water,
+/// a = -v_water / kHoldBrakeTauS, w_dot = -w / kHoldBrakeTauS, the guidance not stepped
+/// (DsHold::kTrackLost). Both are counted in TrialResult.
 
 #include "mobidock/comms/measurement_bus.hpp"
 #include "mobidock/control/ds_controller.hpp"
@@ -35,6 +43,18 @@ namespace mobidock::sim {
 enum class Outcome { kRunning, kDocked, kAborted, kTimeout, kCollision };
 const char* toString(Outcome o);
 
+/// Why the DS did not steer in a control period (see the file comment).
+enum class DsHold { kNone, kNoDsNav, kTrackLost };
+const char* toString(DsHold h);
+
+constexpr double kDsNavStaleS = 1.0;     ///< [s] no new DS navigation fix for this long: stale
+constexpr double kHoldBrakeTauS = 2.0;   ///< [s] time constant of the brake while the track is lost
+
+/// The hold rule (ukf odometry): no DS fix yet, or none arrived for max(kDsNavStaleS,
+/// 5 / ds_nav_rate_hz) -> kNoDsNav; else the track lost -> kTrackLost; else kNone.
+/// @param since_ds_nav_s time since the latest DS navigation fix arrived [s]
+DsHold holdFor(bool have_ds_nav, double since_ds_nav_s, double ds_nav_rate_hz, estimation::TrackStatus track);
+
 struct TrialOptions {
   std::uint64_t seed = 1;
   std::optional<guidance::LawType> close_range;  ///< overrides the scenario's
@@ -50,6 +70,8 @@ struct TrialSample {
   guidance::DockingError error;   ///< interface to interface
   double max_thrust_fraction = 0.0;
   bool contact = false;
+  DsHold hold = DsHold::kNone;    ///< the DS held off in this period (guidance not stepped)
+  estimation::TrackStatus track = estimation::TrackStatus::kTracking;  ///< the filter's, before guidance
 };
 
 struct TrialResult {
@@ -67,6 +89,8 @@ struct TrialResult {
   double min_error_m = std::numeric_limits<double>::infinity();
   comms::BusCounters measurements;
   int guidance_faults = 0;         ///< steps whose status was not ok
+  int hold_no_ds_nav_steps = 0;    ///< control periods with zero thrust: no or stale DS navigation fix
+  int hold_track_lost_steps = 0;   ///< control periods braking: the filter had lost the TAUV
   /// Odometry error (what the guidance saw against truth), RMS over control steps:
   double tauv_abs_rms_m = std::numeric_limits<double>::quiet_NaN();    ///< TAUV position, local frame
   double rel_rms_close_m = std::numeric_limits<double>::quiet_NaN();   ///< relative position, CGs < 6 m apart
@@ -116,6 +140,8 @@ class Trial {
   TrialResult result_;
   estimation::TauvFilter filter_;
   estimation::Measurement ds_nav_;  // latest DS navigation fix
+  bool have_ds_nav_ = false;
+  double ds_nav_arrival_s_ = 0.0;   // when it arrived
   double sum2_abs_ = 0.0, sum2_close_ = 0.0, sum2_far_ = 0.0;
   int n_abs_ = 0, n_close_ = 0, n_far_ = 0;
 };

@@ -1,0 +1,24 @@
+# Issue #10 item 1, case (b): a fast TAUV (speed stepped within 0.5..1.0 m/s) on a slow turn
+# (rudder held at 3 deg to port) in a 0.57 m/s current to the north, with 3 s of acoustic
+# latency on USBL and telemetry and markers seen only within 3 m.
+# The filter's process noise is raised to what this TAUV does: 0.05 m/s speed steps every 5 s
+# at up to 1 m/s, and a turn in a current, which the constant-turn model gets wrong by about
+# |current| x turn rate (it turns the whole ground velocity, the current's part included).
+# With the defaults (0.02, 0.005) 48/50 (pid) and 49/50 (mpc) seeds dock (docs/estimation.md).
+name: stress_fast_turn_latency
+duration_s: 900
+tauv:
+  start: {x: 0, y: 0, z: -20, yaw_deg: 0}
+  speed_mps: 0.75
+  speed_profile: {min_mps: 0.5, max_mps: 1.0, step_mps: 0.05, step_period_s: 5}
+  rudder_deg: 3
+ds:
+  start_offset: {x: -20, y: 15, z: 15, yaw_deg: 30}
+current: {east_mps: 0.0, north_mps: 0.57, up_mps: 0.0}
+sensors:
+  usbl: {rate_hz: 1.0, latency_s: 3.0, range_sigma_m: 0.1, bearing_sigma_deg: 0.5}
+  telemetry: {rate_hz: 0.5, latency_s: 3.0}
+  marker: {max_range_m: 3.0, rate_hz: 10, sigma_m: 0.01}
+guidance: {close_range: pid}
+filter: {accel_noise: 0.05, angular_accel_noise: 0.02}
+success: {max_distance_m: 0.05, max_rel_speed_mps: 0.05, hold_s: 2.0}
