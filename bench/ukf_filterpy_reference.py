@@ -9,6 +9,12 @@ through quaternions; mobidock as a quaternion error state. Prints both medians o
 predict+update, their ratio and the largest difference between the position estimates.
 
   bench/ukf_filterpy_reference.py [--bin PATH] [--n 2000]
+  bench/ukf_filterpy_reference.py --export test/data/ukf_filterpy_reference.txt [--n 150]
+
+--export runs filterpy alone (no mobidock binary, no timing) on the first --n samples, from an
+initial estimate that is off the truth, and writes the inputs and filterpy's estimate and
+covariance diagonal after every update as a plain-text table: the reference data of the test
+UkfFilterpyReference (test/core/ukf_filterpy_test.cpp), which does not need filterpy.
 
 filterpy is installed from PyPI into a virtualenv under build/venv-filterpy (with Debian's
 numpy and scipy visible) the first time. Exit code 1 below 100x or if the estimates differ by
@@ -45,9 +51,12 @@ def ensure_filterpy():
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bin", default=os.path.join(HERE, "..", "build-core", "bench", "mobidock_ukf_reference"))
-    ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--n", type=int, default=None)
+    ap.add_argument("--export", default=None, help="write a reference data file for the test instead")
     args = ap.parse_args()
-    if not os.path.exists(args.bin):
+    if args.n is None:
+        args.n = 150 if args.export else 2000
+    if not args.export and not os.path.exists(args.bin):
         sys.exit(f"ukf_filterpy_reference: {args.bin} not found; build the ROS-free tree first")
     ensure_filterpy()
     import numpy as np
@@ -99,6 +108,8 @@ def main():
     x0 = np.zeros(12)
     x0[6] = 0.5
     p0 = [1, 1, 1, 0.01, 0.01, 0.04, 0.01, 0.01, 0.01, 1e-4, 1e-4, 1e-4]
+    if args.export:
+        return export(args, dt, sa, sw, r, zs, p0, fx, hx, residual_x, Q_of)
 
     with tempfile.TemporaryDirectory() as d:
         inp, out = os.path.join(d, "in.json"), os.path.join(d, "out.json")
@@ -134,6 +145,41 @@ def main():
     ok = ratio >= 100.0 and diff <= 1e-3
     print("PASS" if ok else "FAIL", "(needs >= 100x and estimates within 1 mm)")
     return 0 if ok else 1
+
+
+def export(args, dt, sa, sw, r, zs, p0, fx, hx, residual_x, Q_of):
+    """filterpy alone on the first samples; writes inputs and estimates as a table."""
+    import numpy as np
+    import filterpy
+    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+    # Start off the truth (position 1 m, yaw 0.1 rad, speed 0.1 m/s wrong), so the updates
+    # and the attitude chart do real work.
+    x0 = np.zeros(12)
+    x0[0:3] = [0.8, -0.6, 0.3]
+    x0[5] = 0.1
+    x0[6] = 0.6
+    pts = MerweScaledSigmaPoints(12, alpha=1.0, beta=2.0, kappa=0.0, subtract=residual_x)
+    ukf = UnscentedKalmanFilter(dim_x=12, dim_z=3, dt=dt, fx=fx, hx=hx, points=pts, residual_x=residual_x)
+    ukf.x = x0.copy()
+    ukf.P = np.diag(p0)
+    ukf.Q = Q_of(dt)
+    ukf.R = r * r * np.eye(3)
+    fmt = lambda v: " ".join("%.12g" % float(a) for a in v)  # noqa: E731
+    with open(args.export, "w") as fh:
+        fh.write("# Reference estimates of filterpy %s UnscentedKalmanFilter (MerweScaledSigmaPoints,\n" % filterpy.__version__)
+        fh.write("# alpha 1, beta 2, kappa 0; attitude as a rotation vector with a wrapping residual) on the\n")
+        fh.write("# 12-D constant-turn TAUV model, one predict and one 3-D position update per sample.\n")
+        fh.write("# Made by: bench/ukf_filterpy_reference.py --export %s --n %d\n" % (args.export, args.n))
+        fh.write("# State order: p(3) rotvec(3) v(3) w(3). Keys, then one row per sample:\n")
+        fh.write("#   z(3) x_after_update(12) diag(P_after_update)(12)\n")
+        fh.write("dt %r\naccel_noise %r\nangular_accel_noise %r\nposition_sigma %r\n" % (dt, sa, sw, r))
+        fh.write("x0 %s\nP0_diag %s\nsamples %d\n" % (fmt(x0), fmt(p0), args.n))
+        for z in zs[:args.n]:
+            ukf.predict()
+            ukf.update(np.array(z))
+            fh.write("%s %s %s\n" % (fmt(z), fmt(ukf.x), fmt(np.diag(ukf.P))))
+    print(f"wrote {args.n} samples to {args.export}")
+    return 0
 
 
 if __name__ == "__main__":
