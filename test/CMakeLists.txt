@@ -14,6 +14,9 @@ add_executable(mobidock_core_tests
   core/realtime_test.cpp
   core/tauv_filter_test.cpp
   core/ukf_test.cpp
+  core/rules_test.cpp
+  core/ukf_filterpy_test.cpp
+  core/consistency_power_test.cpp
 )
 target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
 target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
