@@ -128,35 +128,38 @@ void BM_DsControllerStep(benchmark::State& state) {
 BENCHMARK(BM_DsControllerStep);
 
 // One physics step of both vehicles, contact detection included (hulls 0.2 m apart, so
-// Bullet's narrow phase runs).
+// Bullet's narrow phase runs). Every iteration starts from the same geometry: both bodies are
+// put back to their initial states (a copy of two 13-double structs, a few ns against the
+// step's microseconds), so no iteration times a pair that has drifted apart.
 void BM_SimStep(benchmark::State& state) {
   const sim::VehicleDescription dsd = sim::loadVehicleUrdf(kSource + "/urdf/ds.urdf");
   const sim::VehicleDescription td = sim::loadVehicleUrdf(kSource + "/urdf/tauv.urdf");
   sim::SimBody ds(dsd), tauv(td);
   sim::ContactWorld contact(dsd, td);
-  sim::BodyState s;
-  s.position = Vec3(0, 0, -20);
-  s.nu(0) = 0.5;
-  tauv.setState(s);
-  s.position.z() += 0.0955 + 0.35 + 0.2;
-  ds.setState(s);
+  sim::BodyState tauv0;
+  tauv0.position = Vec3(0, 0, -20);
+  tauv0.nu(0) = 0.5;
+  sim::BodyState ds0 = tauv0;
+  ds0.position.z() += 0.0955 + 0.35 + 0.2;
   std::array<double, 8> f{10, -10, 10, -10, 5, 5, 5, 5};
   ds.commandThrusters(f.data(), 8);
   tauv.commandPropeller(1.2);
   sim::CurrentField current;
-  double t = 0.0;
+  const double t = 0.0;
+  bool contact_seen = false;
   for (auto _ : state) {
+    ds.setState(ds0);
+    tauv.setState(tauv0);
     const sim::ContactReport c = contact.update(ds.kinematics(), tauv.kinematics());
     ds.step(t, 0.01, current, c.wrench_a_body);
     tauv.step(t, 0.01, current, c.wrench_b_body);
-    t += 0.01;
-    if (t > 5.0) {  // keep the pair close together
-      t = 0.0;
-      tauv.setState(s);
-      s.position.z() -= 0.0;
-    }
+    contact_seen = contact_seen || c.in_contact;
+    benchmark::DoNotOptimize(ds.state());
+    benchmark::DoNotOptimize(tauv.state());
   }
-  benchmark::DoNotOptimize(ds.state());
+  // The geometry the benchmark means: one step from the start, hulls apart.
+  const double moved = (ds.state().position - ds0.position).norm() + (tauv.state().position - tauv0.position).norm();
+  if (contact_seen || !(moved < 0.02)) state.SkipWithError("geometry drifted: benchmark set-up is wrong");
 }
 BENCHMARK(BM_SimStep);
 
