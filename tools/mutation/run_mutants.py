@@ -21,8 +21,9 @@ lines are left alone):
   drop    delete an assignment statement (x = ...;  x += ...;  ++x;)
 
 Outcomes: killed (a test failed), survived (both binaries passed), build_failed (the mutant
-does not compile: not counted in the kill rate), timeout (the build or a binary ran past its
-limit: counted as killed, as a hang is a caught fault, and reported separately).
+does not compile: not counted in the kill rate), timeout (a test binary ran past its limit:
+counted as killed, as a hang is a caught fault, and reported separately), build_timeout (the
+build ran past --build-timeout: the machine, not the mutant; not counted, rerun it with --only).
 
   tools/mutation/run_mutants.py --build build-mut --sample 60 --seed 1 --out mutants.tsv
   tools/mutation/run_mutants.py --list            # print the whole mutant population
@@ -37,6 +38,7 @@ import argparse
 import os
 import random
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -185,7 +187,7 @@ def main():
     ap.add_argument("--sample", type=int, default=60)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(ROOT, "build-mut", "mutants.tsv"))
-    ap.add_argument("--build-timeout", type=float, default=900.0)
+    ap.add_argument("--build-timeout", type=float, default=3600.0)
     ap.add_argument("--test-timeout", type=float, default=300.0, help="per test binary [s]")
     ap.add_argument("--kinds", default="cmp,arith,logic,const,drop")
     ap.add_argument("--only", default="", help="run just these mutant ids (comma-separated)")
@@ -195,6 +197,8 @@ def main():
                     help="also mutate the bodies of validate() (parameter range checks)")
     args = ap.parse_args()
 
+    # SIGTERM (e.g. a job's time limit) restores the mutated source like any other exit.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     kinds = set(args.kinds.split(","))
     population = [m for m in enumerate_mutants(args.include_validation) if m[5] in kinds]
     if args.list:
@@ -235,8 +239,8 @@ def main():
             for target, binary in (("mobidock_core_tests", core), ("mobidock_sim_tests", simt)):
                 rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target], args.build_timeout)
                 build_s += dt
-                if rc is None:
-                    outcome, by = "timeout", "build " + target
+                if rc is None:  # a slow machine, not a caught fault: not counted, like build_failed
+                    outcome, by = "build_timeout", target
                     break
                 if rc != 0:
                     outcome, by = "build_failed", target
