@@ -33,3 +33,11 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS mobidock_trial RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/mobidock/sim)
 install(PROGRAMS tools/plot_trial.py DESTINATION ${CMAKE_INSTALL_DATADIR}/mobidock/sim/tools)
+
+# The generated-scenario campaign (docs/campaign.md): generators and runner in the library,
+# the scale-out executable beside mobidock_trial.
+target_sources(mobidock_sim PRIVATE src/scenario_generator.cpp src/campaign.cpp)
+add_executable(mobidock_campaign apps/campaign_main.cpp)
+target_link_libraries(mobidock_campaign PRIVATE mobidock_sim)
+target_compile_options(mobidock_campaign PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+install(TARGETS mobidock_campaign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

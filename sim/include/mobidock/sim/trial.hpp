@@ -87,6 +87,8 @@ class Trial {
 
   const TrialSample& sample() const { return sample_; }
   const TrialResult& result() const { return result_; }
+  /// The odometry filter's counters so far (a campaign reads them after every step).
+  const estimation::FilterCounters& filterCounters() const { return filter_.counters(); }
   const Scenario& scenario() const { return scenario_; }
   /// Where the DS CG sits in the TAUV frame when the interfaces coincide.
   const Vec3& dockOffset() const { return dock_offset_; }
