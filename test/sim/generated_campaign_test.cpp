@@ -216,11 +216,11 @@ TEST(GeneratedCampaign, RunCaseIsDeterministic) {
   FAIL() << "no valid case among the first 20";
 }
 
-// Every (key, class, value) the generator knows, on two base scenarios.
+// Every (key, class, value) the generator knows, each applied to one full valid scenario.
 TEST(GeneratedCampaign, EveryInvalidCaseOfTheSchemaIsRejectedNamingItsKey) {
   std::map<std::string, int> by_class, failed;
   int total = 0;
-  for (std::uint64_t seed : {kBaseSeed, kBaseSeed + 1}) {
+  for (std::uint64_t seed : {kBaseSeed}) {
     for (const InvalidCase& c : allInvalidScenarios(seed)) {
       CaseReport r = runInvalidScenario(c);
       ++total;
@@ -232,7 +232,7 @@ TEST(GeneratedCampaign, EveryInvalidCaseOfTheSchemaIsRejectedNamingItsKey) {
       }
     }
   }
-  EXPECT_GT(total, 800);
+  EXPECT_GT(total, 1000);
   for (int k = 0; k < kInvalidClasses; ++k) {
     EXPECT_GT(by_class[toString(static_cast<InvalidClass>(k))], 0) << "no case of " << toString(static_cast<InvalidClass>(k));
   }
