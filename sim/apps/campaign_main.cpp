@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,13 +24,14 @@ using namespace mobidock;
 int usage(const std::string& why) {
   std::fprintf(stderr,
                "%s%susage: mobidock_campaign [--base-seed N] [--first I] [--count N] [--valid-fraction F]\n"
-               "                         [--odometry ukf|truth] [--out DIR]\n"
+               "                         [--odometry ukf|truth] [--out DIR] [--print-case I]\n"
                "       mobidock_campaign --merge DIR CASES.csv...\n"
                "  --base-seed       campaign seed (default 1); case i uses a seed derived from it and i\n"
                "  --first, --count  the cases to run (default 0 and 1000)\n"
                "  --valid-fraction  share of valid scenarios, the rest invalid (default 0.3)\n"
                "  --odometry        overrides the generated scenarios' odometry (ukf)\n"
                "  --out             writes DIR/cases.csv, DIR/summary.json and DIR/violations/case_<i>.yaml\n"
+               "  --print-case I    prints case I's scenario text (and its trial seed) instead of running\n"
                "  --merge           adds up the given cases.csv files into DIR/summary.json\n"
                "Exit code: 0 no property violated, 3 some case violated a property, 2 bad usage, 1 I/O error.\n",
                why.c_str(), why.empty() ? "" : "\n");
@@ -118,7 +120,7 @@ io::JsonSummary counts(const std::map<std::string, std::int64_t>& m) {
 
 io::JsonSummary summarize(const std::vector<Row>& rows, double wall_s, const std::string& args) {
   std::map<std::string, std::int64_t> verdicts, valid_outcomes, invalid_outcomes, by_law, by_current, by_rudder, by_class,
-      by_class_violated, violations_by_detail;
+      by_class_violated, violations_by_detail, reasons;
   std::int64_t n_valid = 0, n_invalid = 0, violations = 0;
   double max_wall_us = 0, max_replays = 0, sim_time = 0, steps = 0;
   std::uint64_t worst_wall_case = 0, worst_replay_case = 0;
@@ -137,6 +139,11 @@ io::JsonSummary summarize(const std::vector<Row>& rows, double wall_s, const std
       ++by_current[std::string(cb) + "." + r.verdict];
       const double a = std::abs(r.rudder_deg);
       ++by_rudder[std::string(a == 0.0 ? "none" : a < 3.0 ? "small" : "large") + "." + r.verdict];
+      // The stated reason, without its numbers ("hull contact at 0.26 m/s" -> "hull contact at").
+      if (r.verdict != "violation") {
+        const std::string why = r.detail.substr(0, r.detail.find_first_of("0123456789"));
+        ++reasons[r.verdict + ": " + why.substr(0, why.find_last_not_of(' ') + 1)];
+      }
       if (r.max_step_wall_us > max_wall_us) max_wall_us = r.max_step_wall_us, worst_wall_case = r.index;
       if (r.max_step_replays > max_replays) max_replays = r.max_step_replays, worst_replay_case = r.index;
       sim_time += r.sim_time_s;
@@ -156,6 +163,7 @@ io::JsonSummary summarize(const std::vector<Row>& rows, double wall_s, const std
   j.set("property_violations", violations);
   j.setObject("verdicts", counts(verdicts));
   j.setObject("valid_outcomes", counts(valid_outcomes));
+  j.setObject("valid_reasons", counts(reasons));
   j.setObject("valid_by_law", counts(by_law));
   j.setObject("valid_by_current_mps", counts(by_current));
   j.setObject("valid_by_rudder", counts(by_rudder));
@@ -231,6 +239,7 @@ int main(int argc, char** argv) {
   }
   sim::CampaignOptions opt;
   std::uint64_t first = 0, count = 1000;
+  std::optional<std::uint64_t> print_case;
   std::string out = "results/campaign";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -257,9 +266,29 @@ int main(int argc, char** argv) {
       else return usage("mobidock_campaign: --odometry must be ukf or truth, got '" + v + "'");
     } else if (a == "--out") {
       out = v;
+    } else if (a == "--print-case") {
+      std::uint64_t i = 0;
+      if (!parseU64(v, i)) return usage("mobidock_campaign: --print-case must be a non-negative integer, got '" + v + "'");
+      print_case = i;
     } else {
       return usage("mobidock_campaign: unknown option '" + a + "'");
     }
+  }
+  if (print_case) {
+    // The case's text as the campaign generates it: a scenario file for mobidock_trial
+    // (valid cases; run it with --seed <the seed printed>), or the invalid text.
+    const std::uint64_t seed = sim::caseSeed(opt.base_seed, *print_case);
+    if (sim::isValidCase(opt.base_seed, *print_case, opt.valid_fraction)) {
+      std::printf("# campaign case %llu of base seed %llu: valid; trial seed %llu\n%s",
+                  static_cast<unsigned long long>(*print_case), static_cast<unsigned long long>(opt.base_seed),
+                  static_cast<unsigned long long>(seed), sim::generateValidScenario(seed, opt.box).c_str());
+    } else {
+      const sim::InvalidCase c = sim::generateInvalidScenario(seed);
+      std::printf("# campaign case %llu of base seed %llu: invalid, %s %s = %s\n%s", static_cast<unsigned long long>(*print_case),
+                  static_cast<unsigned long long>(opt.base_seed), sim::toString(c.cls), c.key.c_str(), c.value.c_str(),
+                  c.yaml.c_str());
+    }
+    return 0;
   }
   std::error_code ec;
   fs::create_directories(out + "/violations", ec);

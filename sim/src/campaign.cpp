@@ -195,8 +195,9 @@ CaseReport runInvalidScenario(const InvalidCase& c) {
 CaseReport runCase(std::uint64_t index, const CampaignOptions& o) {
   const std::uint64_t seed = caseSeed(o.base_seed, index);
   CaseReport rep;
+  rep.valid = isValidCase(o.base_seed, index, o.valid_fraction);
   try {
-    if (isValidCase(o.base_seed, index, o.valid_fraction)) {
+    if (rep.valid) {
       rep = runValidScenario(generateValidScenario(seed, o.box), seed, o);
     } else {
       rep = runInvalidScenario(generateInvalidScenario(seed));

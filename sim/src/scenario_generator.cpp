@@ -329,13 +329,18 @@ Node validTree(std::uint64_t seed, const ValidScenarioBox& box, const std::strin
   setPath(root, "ds.start_offset.yaw_deg", pick(d, -180.0, 180.0, 0.1));
   const double start_distance = std::sqrt(ox * ox + oy * oy + oz * oz);
 
-  // Speeds: at rest in 15 % of cases, else 0.1..max; a stepped profile around it in 20 %.
+  // Speeds: at rest in 15 % of cases, else 0.1..max; a stepped profile around it in 20 %
+  // (always in a full tree, which has every key).
   const double vmax = box.max_tauv_speed_mps;
-  const double speed = d.chance(0.15) ? 0.0 : roundTo(d.uniform(0.1, vmax), 0.01);
-  setPath(root, "tauv.speed_mps", num(std::min(speed, vmax)));
+  const double speed = (!full && d.chance(0.15)) ? 0.0 : std::min(roundTo(d.uniform(0.1, vmax), 0.01), vmax);
+  setPath(root, "tauv.speed_mps", num(speed));
   if (speed > 0.0 && (full || d.chance(0.2))) {
-    const double lo = std::max(0.0, std::floor(d.uniform(0.0, speed) * 100.0) / 100.0);
-    const double hi = std::min(vmax, std::ceil(d.uniform(speed, vmax) * 100.0) / 100.0);
+    double lo = std::max(0.0, std::floor(d.uniform(0.0, speed) * 100.0) / 100.0);
+    double hi = std::min(vmax, std::ceil(d.uniform(speed, vmax) * 100.0) / 100.0);
+    if (hi - lo < 0.02) {  // too narrow to step in: 5 cm/s either side, inside [0, vmax]
+      lo = std::max(0.0, std::floor((speed - 0.05) * 100.0) / 100.0);
+      hi = std::min(vmax, std::ceil((speed + 0.05) * 100.0) / 100.0);
+    }
     if (hi - lo >= 0.02 && speed >= lo && speed <= hi) {
       setPath(root, "tauv.speed_profile.min_mps", num(lo));
       setPath(root, "tauv.speed_profile.max_mps", num(hi));

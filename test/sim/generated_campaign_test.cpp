@@ -239,6 +239,16 @@ TEST(GeneratedCampaign, EveryInvalidCaseOfTheSchemaIsRejectedNamingItsKey) {
   for (const auto& [cls, count] : by_class) std::printf("%-14s %4d cases, %d not rejected naming the key\n", cls.c_str(), count, failed[cls]);
 }
 
+TEST(GeneratedCampaign, InvalidGeneratorFindsEveryKeyInItsBaseScenario) {
+  // The base of an invalid case has every key, so that each can be duplicated in place
+  // (case 9932 of base seed 1 once drew a TAUV at rest, whose base had no speed_profile).
+  for (std::uint64_t i = 0; i < 3000; ++i) {
+    EXPECT_NO_THROW(generateInvalidScenario(caseSeed(1, i))) << "seed " << caseSeed(1, i);
+  }
+  EXPECT_NO_THROW(generateInvalidScenario(caseSeed(1, 9932)));
+  EXPECT_NO_THROW(generateInvalidScenario(caseSeed(1, 9999)));
+}
+
 TEST(GeneratedCampaign, RandomInvalidCasesAreRejectedNamingTheirKey) {
   std::set<std::string> keys;
   for (std::uint64_t i = 0; i < 300; ++i) {
