@@ -546,10 +546,11 @@ std::vector<InvalidCase> inconsistent(const Node& full) {
   add("ds.start_offset.x", {{"ds.start_offset.x", "-20"}, {"ds.start_offset.y", "15"}, {"ds.start_offset.z", "5"}, {"simulation.abort_distance_m", "10"}});
   // The DS above the surface.
   add("tauv.start.z", {{"tauv.start.z", "-10"}, {"ds.start_offset.z", "12"}});
-  // A latency the filter's history cannot hold (issue 10, item 7).
+  // A latency the filter's history cannot hold (issue 10, item 7); the SV's fixes count
+  // only when its USBL is enabled.
   add("filter.history_s", {{"filter.history_s", "10"}, {"sensors.usbl.latency_s", "12"}});
   add("filter.history_s", {{"filter.history_s", "10"}, {"sensors.telemetry.latency_s", "15"}});
-  add("filter.history_s", {{"filter.history_s", "10"}, {"sensors.sv_usbl.latency_s", "20"}});
+  add("filter.history_s", {{"filter.history_s", "10"}, {"sensors.sv_usbl.enabled", "true"}, {"sensors.sv_usbl.latency_s", "20"}});
   return out;
 }
 
