@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 
 namespace mobidock::io {
 
@@ -22,6 +22,7 @@ void JsonSummary::set(const std::string& key, double value) {
   else impl_->j[key] = nullptr;
 }
 void JsonSummary::set(const std::string& key, std::int64_t value) { impl_->j[key] = value; }
+void JsonSummary::set(const std::string& key, std::uint64_t value) { impl_->j[key] = value; }
 void JsonSummary::set(const std::string& key, const std::string& value) { impl_->j[key] = value; }
 void JsonSummary::set(const std::string& key, bool value) { impl_->j[key] = value; }
 void JsonSummary::setObject(const std::string& key, const JsonSummary& value) { impl_->j[key] = value.impl_->j; }
@@ -58,11 +59,20 @@ Status CsvWriter::writeRow(const std::vector<double>& values) {
   if (values.size() != columns_.size())
     return Status::invalid("csv " + path_ + ": row has " + std::to_string(values.size()) + " values for " +
                            std::to_string(columns_.size()) + " columns");
+  // Shortest round-trip form (std::to_chars without a precision): at most 24 characters
+  // for any double, e.g. -1.7976931348623157e+308.
   char buf[32];
   for (std::size_t i = 0; i < values.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.9g", values[i]);
+    const double v = values[i];
     if (i) out_ << ',';
-    out_ << buf;
+    if (std::isnan(v)) {
+      out_ << "nan";
+    } else if (std::isinf(v)) {
+      out_ << (v > 0 ? "inf" : "-inf");
+    } else {
+      const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+      out_.write(buf, r.ptr - buf);
+    }
   }
   out_ << '\n';
   ++rows_;

@@ -2,7 +2,9 @@
 #pragma once
 
 /// @file Trial results: a JSON summary (ordered keys; NaN/Inf written as null, never as an
-/// invalid token) and a CSV time series streamed row by row.
+/// invalid token) and a CSV time series streamed row by row. Both write every finite double
+/// in its shortest form that reads back to the same double (1e+308, 0.1, 0.30000000000000004),
+/// never a fixed-point expansion.
 
 #include "mobidock/status.hpp"
 
@@ -23,6 +25,8 @@ class JsonSummary {
 
   void set(const std::string& key, double value);
   void set(const std::string& key, std::int64_t value);
+  /// Unsigned, so that every value up to 2^64 - 1 (a seed) is written exactly.
+  void set(const std::string& key, std::uint64_t value);
   void set(const std::string& key, int value) { set(key, static_cast<std::int64_t>(value)); }
   void set(const std::string& key, const std::string& value);
   void set(const std::string& key, const char* value) { set(key, std::string(value)); }
@@ -42,7 +46,9 @@ class CsvWriter {
  public:
   /// Opens `path` and writes the header. Column names must be non-empty and contain no comma.
   Status open(const std::string& path, const std::vector<std::string>& columns);
-  /// Writes one row of exactly columns().size() values (non-finite as "nan"/"inf").
+  /// Writes one row of exactly columns().size() values: finite values in the shortest form
+  /// that parses back (strtod, Python float) to the same double, non-finite ones as "nan",
+  /// "inf" and "-inf".
   Status writeRow(const std::vector<double>& values);
   Status close();
   const std::vector<std::string>& columns() const { return columns_; }
