@@ -12,9 +12,25 @@ namespace mobidock::sim {
 using config::ConfigError;
 using config::MapReader;
 
+namespace {
+
+// The name becomes a directory (results/<name>/), so it must be one plain path component:
+// "" when it is, else why not.
+std::string unsafeNameReason(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.front() == '.') return "must not start with '.' (it names the output directory results/<name>/)";
+  for (const char c : name) {
+    if (c == '/' || c == '\\') return "must be a single path component, without '/' or '\\'";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
+  }
+  return "";
+}
+
+}  // namespace
+
 Status Scenario::validate() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
-  if (name.empty()) return bad("name must not be empty");
+  if (const std::string why = unsafeNameReason(name); !why.empty()) return bad("name " + why);
   if (!(duration_s > 0.0 && duration_s <= 86400.0)) return bad("duration_s must be in (0, 86400], got " + std::to_string(duration_s));
   if (Status s = geo::validate(origin); !s) return bad("origin." + s.message());
   if (!tauv.start.allFinite() || tauv.start.z() > 0.0) return bad("tauv.start must be finite and under water (z <= 0)");
@@ -73,6 +89,7 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
   Scenario s;
   s.source = source;
   m.require("name", s.name);
+  if (const std::string why = unsafeNameReason(s.name); !why.empty()) m.fail("name", why);
   m.read("duration_s", s.duration_s);
   if (auto o = m.optionalChild("origin")) {
     o->read("latitude_deg", s.origin.latitude_deg);
