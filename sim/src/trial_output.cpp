@@ -1,8 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/trial_output.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+
+extern char** environ;
 
 namespace mobidock::sim {
 
@@ -38,7 +45,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   j.set("scenario", r.scenario);
   j.set("guidance", r.guidance);
   j.set("odometry", r.odometry);
-  j.set("seed", static_cast<std::int64_t>(r.seed));
+  j.set("seed", static_cast<std::uint64_t>(r.seed));
   j.set("outcome", toString(r.outcome));
   j.set("reason", r.reason);
   j.set("terminal_error_m", r.terminal_error_m);
@@ -81,12 +88,44 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
 std::string oneLine(const TrialResult& r, double wall_s) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%s [%s, seed %llu, odometry %s]: %s after %.1f s sim (%.3f s wall, %.0fx real time), terminal error %.3f m, "
-                "contact speed %.3f m/s%s%s",
+                "%s [%s, seed %llu, odometry %s]: %s after %.1f s sim (%.3f s wall, %.0fx real time), terminal error %.3g m, "
+                "contact speed %.3g m/s%s%s",
                 r.scenario.c_str(), r.guidance.c_str(), static_cast<unsigned long long>(r.seed), r.odometry.c_str(),
                 toString(r.outcome), r.sim_time_s, wall_s, wall_s > 0 ? r.sim_time_s / wall_s : 0.0, r.terminal_error_m,
                 r.contact_speed_mps, r.reason.empty() ? "" : " - ", r.reason.c_str());
   return buf;
+}
+
+Status runProgram(const std::vector<std::string>& argv) {
+  if (argv.empty() || argv[0].empty() || argv[0].front() != '/')
+    return Status::invalid("runProgram: the program must be an absolute path, got '" + (argv.empty() ? "" : argv[0]) + "'");
+  std::vector<char*> args;
+  args.reserve(argv.size() + 1);
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  // posix_spawn, not posix_spawnp: the path is used as given, never searched in PATH.
+  const int err = posix_spawn(&pid, argv[0].c_str(), nullptr, nullptr, args.data(), environ);
+  if (err != 0) return Status(StatusCode::kIoError, "cannot start " + argv[0] + ": " + std::strerror(err));
+  int wstatus = 0;
+  pid_t w = 0;
+  do {
+    w = waitpid(pid, &wstatus, 0);
+  } while (w == -1 && errno == EINTR);
+  if (w == -1) return Status(StatusCode::kIoError, "waiting for " + argv[0] + " failed: " + std::strerror(errno));
+  if (WIFEXITED(wstatus)) {
+    if (WEXITSTATUS(wstatus) == 0) return Status::ok();
+    return Status(StatusCode::kIoError, argv[0] + " exited with status " + std::to_string(WEXITSTATUS(wstatus)));
+  }
+  if (WIFSIGNALED(wstatus)) return Status(StatusCode::kIoError, argv[0] + " was killed by signal " + std::to_string(WTERMSIG(wstatus)));
+  return Status(StatusCode::kIoError, argv[0] + " ended abnormally");
+}
+
+Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
+  const std::string script = data_dir + "/sim/tools/plot_trial.py";
+  if (Status s = runProgram({"/usr/bin/python3", script, out_dir}); !s)
+    return Status(s.code(), "plotting failed (" + s.message() + ")");
+  return Status::ok();
 }
 
 }  // namespace mobidock::sim

@@ -5,9 +5,12 @@ add_executable(mobidock_sim_tests
   urdf_test.cpp
   scenario_test.cpp
   trial_test.cpp
+  trial_cli_test.cpp
 )
 target_link_libraries(mobidock_sim_tests PRIVATE mobidock::sim GTest::gtest_main)
 target_compile_options(mobidock_sim_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_sim_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data")
+  MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
+  MOBIDOCK_TRIAL_EXE="$<TARGET_FILE:mobidock_trial>")
+add_dependencies(mobidock_sim_tests mobidock_trial)  # trial_cli_test.cpp runs it
 gtest_discover_tests(mobidock_sim_tests DISCOVERY_TIMEOUT 60)

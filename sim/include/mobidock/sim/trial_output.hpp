@@ -8,6 +8,7 @@
 #include "mobidock/sim/trial.hpp"
 
 #include <string>
+#include <vector>
 
 namespace mobidock::sim {
 
@@ -29,7 +30,17 @@ class TrialRecorder {
 /// summary.json content. `wall_s` is measured by the caller (the trial reads no clock).
 io::JsonSummary summaryJson(const TrialResult& r, double wall_s);
 
-/// One line for humans: outcome, errors, times.
+/// One line for humans: outcome, errors, times (errors in %g form: a huge one stays short).
 std::string oneLine(const TrialResult& r, double wall_s);
+
+/// Runs `argv[0]` (an absolute path: no PATH lookup, no shell) with the arguments argv[1..]
+/// as given, inheriting the environment and the standard streams, and waits for it.
+/// ok if it exited with status 0; otherwise a status naming the program and how it ended.
+/// Set-up code (it forks): never call it from a real-time step.
+Status runProgram(const std::vector<std::string>& argv);
+
+/// Writes distance.png and tracks.png into `out_dir` with `<data_dir>/sim/tools/plot_trial.py`,
+/// run by /usr/bin/python3 through runProgram (the directory is one argv entry, never shell text).
+Status plotTrial(const std::string& data_dir, const std::string& out_dir);
 
 }  // namespace mobidock::sim
