@@ -31,10 +31,12 @@ if(MOBIDOCK_SANITIZE)
 endif()
 
 # ---- dependencies -----------------------------------------------------------
+# cmake/modules: FindNLopt and FindGeographicLib, which give imported targets (installed with
+# the config, so that the exported targets name targets, not this machine's library paths).
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake/modules)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(NLopt REQUIRED PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt)
-find_path(GeographicLib_INCLUDE_DIR GeographicLib/LocalCartesian.hpp REQUIRED)
-find_library(GeographicLib_LIBRARY GeographicLib REQUIRED)
+find_package(NLopt MODULE REQUIRED)
+find_package(GeographicLib MODULE REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -51,8 +53,7 @@ set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)
 target_include_directories(mobidock_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(mobidock_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIR})
-target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE ${GeographicLib_LIBRARY})
+target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE GeographicLib::GeographicLib)
 target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 
 # ---- mobidock::io (the edge: YAML parameters in, trial results out) ----------
@@ -108,6 +109,10 @@ if(MOBIDOCK_BUILD_TESTS)
 endif()
 
 # ---- install and exported CMake config ----------------------------------------
+# Layout (docs/trials.md): lib/libmobidock_*.a, include/mobidock/, lib/cmake/mobidock/,
+# bin/mobidock_trial, and share/mobidock/{urdf,config,sim/scenarios,sim/tools} (the data the
+# simulator reads, found by sim::defaultDataDir() and named by mobidock_DATA_DIR).
+set(MOBIDOCK_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/mobidock)
 install(TARGETS ${MOBIDOCK_EXPORT_TARGETS} EXPORT mobidockTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -117,10 +122,12 @@ install(EXPORT mobidockTargets NAMESPACE mobidock::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
 configure_package_config_file(cmake/mobidockConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock
+  PATH_VARS MOBIDOCK_DATA_INSTALL_DIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mobidockConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/mobidockConfigVersion.cmake
+  cmake/modules/FindNLopt.cmake cmake/modules/FindGeographicLib.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mobidock)
-install(DIRECTORY urdf config DESTINATION ${CMAKE_INSTALL_DATADIR}/mobidock)
+install(DIRECTORY urdf config DESTINATION ${MOBIDOCK_DATA_INSTALL_DIR})

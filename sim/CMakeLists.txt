@@ -22,13 +22,23 @@ target_include_directories(mobidock_sim PUBLIC
 target_link_libraries(mobidock_sim PUBLIC mobidock_core mobidock_io
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model tinyxml2::tinyxml2)
 target_compile_options(mobidock_sim PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
-target_compile_definitions(mobidock_sim PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Where defaultDataDir() looks (sim/include/mobidock/sim/trial.hpp): share/mobidock relative
+# to an installed executable's bin/, the source tree only for binaries inside the build tree,
+# and the configured prefix's share/mobidock for everything else.
+file(RELATIVE_PATH MOBIDOCK_BIN_TO_DATA_DIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/mobidock")
+target_compile_definitions(mobidock_sim PRIVATE
+  MOBIDOCK_BIN_TO_DATA_DIR="${MOBIDOCK_BIN_TO_DATA_DIR}"
+  MOBIDOCK_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mobidock"
+  MOBIDOCK_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(mobidock_trial apps/trial_main.cpp)
 target_link_libraries(mobidock_trial PRIVATE mobidock_sim)
 target_compile_options(mobidock_trial PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
-target_compile_definitions(mobidock_trial PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Installed layout (docs/trials.md): bin/mobidock_trial and share/mobidock/ holding urdf/,
+# config/ (top-level CMakeLists.txt), sim/scenarios/ and sim/tools/plot_trial.py, the same
+# relative paths as in the source tree.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS mobidock_trial RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/mobidock/sim)

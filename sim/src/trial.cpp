@@ -4,9 +4,12 @@
 #include "mobidock/config/params_yaml.hpp"
 #include "mobidock/sim/urdf_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
 
 namespace mobidock::sim {
 
@@ -22,8 +25,29 @@ const char* toString(Outcome o) {
 }
 
 std::string defaultDataDir() {
+  namespace fs = std::filesystem;
   if (const char* env = std::getenv("MOBIDOCK_DATA_DIR"); env != nullptr && *env != '\0') return env;
-  return MOBIDOCK_SOURCE_DIR;
+  const auto hasData = [](const fs::path& d) {
+    std::error_code ec;
+    return fs::is_directory(d / "sim" / "scenarios", ec) && fs::is_directory(d / "urdf", ec);
+  };
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    // An installed executable: <prefix>/bin/x finds <prefix>/share/mobidock wherever the
+    // prefix was copied or installed to (cmake --install --prefix).
+    const fs::path installed = (exe.parent_path() / MOBIDOCK_BIN_TO_DATA_DIR).lexically_normal();
+    if (hasData(installed)) return installed.string();
+    // A binary in the build tree reads the source tree it was built from (never an older
+    // copy installed under the configured prefix).
+    const fs::path build = fs::weakly_canonical(MOBIDOCK_BUILD_DIR, ec);
+    if (!ec && std::mismatch(build.begin(), build.end(), exe.begin(), exe.end()).first == build.end() &&
+        hasData(MOBIDOCK_SOURCE_DIR))
+      return MOBIDOCK_SOURCE_DIR;
+  }
+  // Any other program linking mobidock::sim: the configured install prefix (also named in the
+  // error when a file is missing there).
+  return MOBIDOCK_INSTALL_DATA_DIR;
 }
 
 namespace {

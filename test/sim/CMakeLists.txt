@@ -11,6 +11,7 @@ target_link_libraries(mobidock_sim_tests PRIVATE mobidock::sim GTest::gtest_main
 target_compile_options(mobidock_sim_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_sim_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
-  MOBIDOCK_TRIAL_EXE="$<TARGET_FILE:mobidock_trial>")
+  MOBIDOCK_TRIAL_EXE="$<TARGET_FILE:mobidock_trial>"
+  MOBIDOCK_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mobidock")
 add_dependencies(mobidock_sim_tests mobidock_trial)  # trial_cli_test.cpp runs it
 gtest_discover_tests(mobidock_sim_tests DISCOVERY_TIMEOUT 60)

@@ -62,10 +62,10 @@ struct CliRun {
   std::string out, err;
 };
 
-// Runs the built mobidock_trial with `args` in `cwd` (fork + execv, no shell here either).
-CliRun runTrial(const fs::path& cwd, const std::vector<std::string>& args) {
+// Runs `exe` with `args` in `cwd` (fork + execv, no shell here either).
+CliRun runProgramIn(const std::string& exe, const fs::path& cwd, const std::vector<std::string>& args) {
   const fs::path out_file = cwd / ".stdout", err_file = cwd / ".stderr";
-  std::vector<std::string> argv_s{kTrialExe};
+  std::vector<std::string> argv_s{exe};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
@@ -88,6 +88,9 @@ CliRun runTrial(const fs::path& cwd, const std::vector<std::string>& args) {
   fs::remove(err_file);
   return r;
 }
+
+// The built mobidock_trial.
+CliRun runTrial(const fs::path& cwd, const std::vector<std::string>& args) { return runProgramIn(kTrialExe, cwd, args); }
 
 std::vector<std::string> filesIn(const fs::path& dir) {
   std::vector<std::string> names;
@@ -173,6 +176,25 @@ TEST(TrialCli, HelpNamesTheDataDirectoryAndTheEnvironmentOverride) {
   const CliRun e = runTrial(dir, {"--help"});
   ASSERT_EQ(unsetenv("MOBIDOCK_DATA_DIR"), 0);
   EXPECT_NE(e.out.find("data directory: /elsewhere/mobidock ("), std::string::npos) << e.out;
+}
+
+TEST(TrialCli, ACopyOutsideTheBuildTreeUsesShareBesideItsBinElseTheConfiguredPrefix) {
+  // The source tree is only for binaries inside the build tree: a copy elsewhere without
+  // share/mobidock beside its bin/ names the configured prefix's data directory ...
+  const fs::path dir = scratchDir("copied_exe");
+  fs::create_directories(dir / "bin");
+  const std::string exe = (dir / "bin" / "mobidock_trial").string();
+  fs::copy_file(kTrialExe, exe);
+  ASSERT_EQ(unsetenv("MOBIDOCK_DATA_DIR"), 0);
+  const CliRun bare = runProgramIn(exe, dir, {"--help"});
+  EXPECT_EQ(bare.exit_code, 0);
+  EXPECT_NE(bare.out.find(std::string("data directory: ") + MOBIDOCK_INSTALL_DATA_DIR + " ("), std::string::npos) << bare.out;
+  // ... and with share/mobidock beside bin/ (an installed prefix, wherever it lies) uses that.
+  fs::create_directories(dir / "share" / "mobidock" / "sim" / "scenarios");
+  fs::create_directories(dir / "share" / "mobidock" / "urdf");
+  const CliRun installed = runProgramIn(exe, dir, {"--help"});
+  EXPECT_NE(installed.out.find("data directory: " + (dir / "share" / "mobidock").string() + " ("), std::string::npos)
+      << installed.out;
 }
 
 // The name becomes results/<name>/: one plain path component, checked where it is parsed.

@@ -39,7 +39,7 @@ struct TrialOptions {
   std::uint64_t seed = 1;
   std::optional<guidance::LawType> close_range;  ///< overrides the scenario's
   std::optional<Odometry> odometry;              ///< overrides the scenario's
-  std::string data_dir;  ///< where urdf/ and config/ live; "" -> the source tree's
+  std::string data_dir;  ///< where urdf/ and config/ live; "" -> defaultDataDir()
 };
 
 /// Everything observable after a control period.
@@ -120,7 +120,12 @@ class Trial {
   int n_abs_ = 0, n_close_ = 0, n_far_ = 0;
 };
 
-/// The urdf/, config/ and sim/scenarios/ root of the source tree this library was built from.
+/// The directory holding urdf/, config/, sim/scenarios/ and sim/tools/ (the same layout in
+/// the source tree and in <prefix>/share/mobidock). In order: the MOBIDOCK_DATA_DIR
+/// environment variable; share/mobidock beside the running executable's bin/ (an installed
+/// program, wherever the prefix lies); the source tree, only for a binary inside the build
+/// tree; else the configured install prefix's share/mobidock. Downstream programs that are
+/// not installed with mobidock use ${mobidock_DATA_DIR} from its CMake config (or the variable).
 std::string defaultDataDir();
 
 }  // namespace mobidock::sim
