@@ -17,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace mobidock::sim {
@@ -34,13 +35,22 @@ std::string slurp(const fs::path& path) {
   return ss.str();
 }
 
-// A fresh, empty directory per test.
-fs::path scratchDir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("mobidock_cli_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// A fresh, empty directory per test (and per process: two suites may run at once), removed
+// at the end of the test.
+struct Scratch {
+  explicit Scratch(const std::string& name)
+      : path(fs::path(::testing::TempDir()) / ("mobidock_cli_" + name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+  const fs::path path;
+};
 
 // constant_velocity.yaml, renamed and cut to 5 s (a timeout, exit 3): fast, same data.
 fs::path shortScenario(const fs::path& dir, const std::string& name) {
@@ -103,7 +113,8 @@ using Names = std::vector<std::string>;
 
 TEST(TrialCli, OutWithShellSyntaxRunsNoCommandAndGetsAllFourOutputs) {
   // Issue #10 item 3: the plot step used to hand this --out to std::system, which ran touch.
-  const fs::path dir = scratchDir("injection");
+  const Scratch scratch("injection");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "short");
   const std::string out = "x'; touch MARKER; echo '";
   const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--out", out});
@@ -115,7 +126,8 @@ TEST(TrialCli, OutWithShellSyntaxRunsNoCommandAndGetsAllFourOutputs) {
 
 TEST(TrialCli, ScenarioNameThatLeavesResultsIsRejectedNamingTheKey) {
   // name: ../escaped used to write into <cwd>/escaped, outside results/.
-  const fs::path dir = scratchDir("escape");
+  const Scratch scratch("escape");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "../escaped");
   const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot"});
   EXPECT_EQ(r.exit_code, 2);
@@ -124,7 +136,8 @@ TEST(TrialCli, ScenarioNameThatLeavesResultsIsRejectedNamingTheKey) {
 }
 
 TEST(TrialCli, DefaultOutIsResultsSlashName) {
-  const fs::path dir = scratchDir("default_out");
+  const Scratch scratch("default_out");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "short");
   const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot"});
   EXPECT_EQ(r.exit_code, 3) << r.err;
@@ -132,7 +145,8 @@ TEST(TrialCli, DefaultOutIsResultsSlashName) {
 }
 
 TEST(TrialCli, SeedBeyondUint64IsAnError) {
-  const fs::path dir = scratchDir("seed_range");
+  const Scratch scratch("seed_range");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "short");
   for (const char* bad : {"99999999999999999999999", "18446744073709551616", "-1", "+5", " 5", "5x", ""}) {
     const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot", "--seed", bad});
@@ -144,7 +158,8 @@ TEST(TrialCli, SeedBeyondUint64IsAnError) {
 
 TEST(TrialCli, LargestSeedIsRecordedExactly) {
   // Through int64 it came out as "seed": -1.
-  const fs::path dir = scratchDir("seed_max");
+  const Scratch scratch("seed_max");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "short");
   const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot", "--seed", "18446744073709551615", "--out", "o"});
   ASSERT_EQ(r.exit_code, 3) << r.err;
@@ -154,7 +169,8 @@ TEST(TrialCli, LargestSeedIsRecordedExactly) {
 
 TEST(TrialCli, OutThatCannotBeCreatedExitsOneWithAMessage) {
   // docs/trials.md: 1 when an output cannot be written (it was 2, an uncaught filesystem error).
-  const fs::path dir = scratchDir("bad_out");
+  const Scratch scratch("bad_out");
+  const fs::path& dir = scratch.path;
   const fs::path scenario = shortScenario(dir, "short");
   std::ofstream(dir / "a_file") << "x";
   for (const std::string out : {"a_file", "a_file/sub"}) {
@@ -167,7 +183,8 @@ TEST(TrialCli, OutThatCannotBeCreatedExitsOneWithAMessage) {
 
 TEST(TrialCli, HelpNamesTheDataDirectoryAndTheEnvironmentOverride) {
   // A binary in the build tree reads the source tree it was built from.
-  const fs::path dir = scratchDir("help");
+  const Scratch scratch("help");
+  const fs::path& dir = scratch.path;
   ASSERT_EQ(unsetenv("MOBIDOCK_DATA_DIR"), 0);
   const CliRun r = runTrial(dir, {"--help"});
   EXPECT_EQ(r.exit_code, 0);
@@ -181,7 +198,8 @@ TEST(TrialCli, HelpNamesTheDataDirectoryAndTheEnvironmentOverride) {
 TEST(TrialCli, ACopyOutsideTheBuildTreeUsesShareBesideItsBinElseTheConfiguredPrefix) {
   // The source tree is only for binaries inside the build tree: a copy elsewhere without
   // share/mobidock beside its bin/ names the configured prefix's data directory ...
-  const fs::path dir = scratchDir("copied_exe");
+  const Scratch scratch("copied_exe");
+  const fs::path& dir = scratch.path;
   fs::create_directories(dir / "bin");
   const std::string exe = (dir / "bin" / "mobidock_trial").string();
   fs::copy_file(kTrialExe, exe);
