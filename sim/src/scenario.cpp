@@ -44,13 +44,25 @@ constexpr Range kControlDt = Range::closed(1e-4, 1.0, "s");
 constexpr Range kLogDt = Range::closed(1e-4, 3600.0, "s");
 constexpr Range kAbortDistance = Range::aboveLow(0.0, 20000.0, "m");
 
+// The name becomes a directory (results/<name>/), so it must be one plain path component:
+// "" when it is, else why not.
+std::string unsafeNameReason(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.front() == '.') return "must not start with '.' (it names the output directory results/<name>/)";
+  for (const char c : name) {
+    if (c == '/' || c == '\\') return "must be a single path component, without '/' or '\\'";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
+  }
+  return "";
+}
+
 }  // namespace
 
 double Scenario::historyMargin() const { return std::max(1.0, 2.0 * control_dt_s); }
 
 Status Scenario::validate() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
-  if (name.empty()) return bad("name must not be empty");
+  if (const std::string why = unsafeNameReason(name); !why.empty()) return bad("name " + why);
   const Vec3 ds_start = tauv.start + ds.start_offset;
   struct Check {
     const char* key;  // as the YAML spells it (degrees where the key says deg)
@@ -154,6 +166,7 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
   Scenario s;
   s.source = source;
   m.require("name", s.name);
+  if (const std::string why = unsafeNameReason(s.name); !why.empty()) m.fail("name", why);
   m.read("duration_s", s.duration_s);
   if (auto o = m.optionalChild("origin")) {
     o->read("latitude_deg", s.origin.latitude_deg);
