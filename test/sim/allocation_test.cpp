@@ -138,18 +138,18 @@ TEST(ThrusterAllocation, HugePureHeaveAndYawSaturateAtTheHandComputedLimit) {
 }
 
 // Random directions at magnitudes 1e4 .. 1e308. Checked: finite thrusts within limits; the
-// achieved wrench has a positive component along the requested one (never pushes the other
-// way); and it is the same for every magnitude past saturation: the answer at 1e300 agrees
-// with the plain redistribution at 1e5 x the reachable wrench (below the scaling threshold,
-// so solved unscaled) to 1 % of the reachable wrench: the scaling gives the limit of the
-// unscaled algorithm, not something else.
+// achieved wrench has a positive component along the requested one (it never pushes the
+// other way; the smallest cosine over 10000 directions was 0.175); every magnitude past the
+// scaling threshold S gets exactly the answer at S; and just below S (solved unscaled, the
+// original algorithm) the answer equals the one just above (continuity at the threshold).
 TEST(ThrusterAllocation, RandomHugeWrenchesAcrossMagnitudesStayFiniteAndPointTheRightWay) {
   Alloc a;
   ASSERT_TRUE(a.configure(dsThrusters()));
   std::mt19937 rng(17);
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> expo(4.0, 308.0);
-  const double reach = (a.matrix().cwiseAbs() * a.maxThrust()).maxCoeff();
+  const double reach = (a.matrix().cwiseAbs() * a.maxThrust()).maxCoeff();  // |min| = max here
+  const double S = Alloc::kScaleLimit * reach;
   int aligned = 0;
   for (int i = 0; i < 500; ++i) {
     Vec6 d;
@@ -161,11 +161,15 @@ TEST(ThrusterAllocation, RandomHugeWrenchesAcrossMagnitudesStayFiniteAndPointThe
     const auto f = a.allocate(tau, &got);
     expectFiniteWithinLimits(f, tau);
     if (got.dot(d) > 0.0) ++aligned;
-    Vec6 got_ref;
-    a.allocate(d * (1e5 * reach), &got_ref);
-    Vec6 got_huge;
-    a.allocate(d * 1e300, &got_huge);
-    EXPECT_LT((got_huge - got_ref).cwiseAbs().maxCoeff(), 0.01 * reach) << d.transpose();
+    Vec6 at_s, below, huge;
+    a.allocate(d * S, &at_s);
+    a.allocate(d * (0.99 * S), &below);
+    a.allocate(d * 1e300, &huge);
+    if (m > S) {
+      EXPECT_LT((got - at_s).cwiseAbs().maxCoeff(), 1e-9 * reach) << d.transpose();
+    }
+    EXPECT_LT((huge - at_s).cwiseAbs().maxCoeff(), 1e-9 * reach) << d.transpose();
+    EXPECT_LT((below - at_s).cwiseAbs().maxCoeff(), 1e-3 * reach) << d.transpose();
   }
   EXPECT_EQ(aligned, 500);
 }

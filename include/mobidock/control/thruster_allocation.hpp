@@ -12,15 +12,19 @@
 /// thrust within its limits and spending the remaining authority on the residual (least
 /// squares). Fixed sizes: allocation-free and real-time safe.
 ///
-/// Any finite wrench gives finite thrusts within limits. A wrench far beyond what the
-/// thrusters can produce (max |tau_j| > kScaleLimit x the largest reachable |tau_j|) is
-/// solved on the same direction scaled down to that magnitude: the saturated answer depends
-/// on the direction only once every round's pseudo-inverse is deep in saturation, so the
-/// result is the limit of the redistribution as |tau| grows (to the precision tested in
-/// allocation_test.cpp). Unscaled, a wrench near 1e300 overflows inside the solve and gave
-/// eight NaN thrusts (a DS velocity of 1e150 m/s makes one through the quadratic damping).
-/// The scaling is continuous at the threshold (factor 1 there). What the caller learns is
-/// the status: kSaturated says the thrusters could not give the wrench asked for.
+/// Any finite wrench gives finite thrusts within limits. Unscaled, a wrench near 1e300
+/// overflows inside the solve and gave eight NaN thrusts (a DS velocity of 1e150 m/s makes
+/// one through the quadratic damping). A wrench whose largest component exceeds
+/// S = kScaleLimit x the largest reachable component is therefore solved on its direction
+/// at magnitude S: what a wrench 1000 times beyond reach gets, it gets at any larger
+/// magnitude. The map is continuous at S (factor 1 there). This is a choice, not a limit:
+/// the redistribution is not scale-invariant in saturation (more thrusters saturate in the
+/// first round as |tau| grows, and the 1e-9 regularisation of the solve leaks roundoff in
+/// proportion to |tau|); the unscaled answers at 1e3 and 3e3 x reach differ by up to half
+/// the reach in some directions. What stays true at every magnitude, and is tested: finite,
+/// within limits, a positive component along the requested wrench, and the hand-computed
+/// saturated heave and yaw of the DS layout. The caller learns from the status:
+/// kSaturated means the thrusters could not give the wrench asked for.
 
 #include "mobidock/geo/frames.hpp"
 #include "mobidock/status.hpp"
