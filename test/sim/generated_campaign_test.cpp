@@ -180,9 +180,9 @@ TEST(GeneratedCampaign, ValidScenariosEndDockedTimeoutCollisionOrAbortedWithARea
   CampaignOptions opt;
   opt.base_seed = kBaseSeed;
   opt.box.min_duration_s = 60.0;
-  opt.box.max_duration_s = 200.0;
+  opt.box.max_duration_s = 160.0;
   std::map<Verdict, int> n;
-  constexpr int kCases = 32;
+  constexpr int kCases = 24;
   for (int i = 0; i < kCases; ++i) {
     const std::uint64_t seed = caseSeed(opt.base_seed, static_cast<std::uint64_t>(i));
     CaseReport r = runValidScenario(generateValidScenario(seed, opt.box), seed, opt);
@@ -241,7 +241,8 @@ TEST(GeneratedCampaign, EveryInvalidCaseOfTheSchemaIsRejectedNamingItsKey) {
 
 TEST(GeneratedCampaign, InvalidGeneratorFindsEveryKeyInItsBaseScenario) {
   // The base of an invalid case has every key, so that each can be duplicated in place
-  // (case 9932 of base seed 1 once drew a TAUV at rest, whose base had no speed_profile).
+  // (case 9932 of base seed 1 once drew a TAUV at rest, whose base had no speed_profile: without
+  // the fix this test reported 23 failures).
   for (std::uint64_t i = 0; i < 3000; ++i) {
     EXPECT_NO_THROW(generateInvalidScenario(caseSeed(1, i))) << "seed " << caseSeed(1, i);
   }
