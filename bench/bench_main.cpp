@@ -4,6 +4,7 @@
 
 #include "mobidock/control/ds_controller.hpp"
 #include "mobidock/estimation/sr_ukf.hpp"
+#include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/estimation/tauv_state.hpp"
 #include "mobidock/estimation/ukf.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
@@ -110,6 +111,42 @@ BENCHMARK(BM_UkfPredictUpdate);
 // The same step in the square-root form (docs/estimation.md: what it costs, what it buys).
 void BM_SrUkfPredictUpdate(benchmark::State& s) { ukfPredictUpdate<estimation::SrUkf<estimation::TauvState, 12>>(s); }
 BENCHMARK(BM_SrUkfPredictUpdate);
+
+// The odometry filter's worst case (docs/estimation.md): a late fix valid just after the oldest
+// snapshot, with the log full (log_capacity = 1024 USBL fixes over the 10 s history), replays
+// the whole log. Each iteration is one such fuse(); the log stays full.
+void BM_TauvFilterWorstCaseReplay(benchmark::State& state) {
+  using namespace estimation;
+  const geo::LocalTangentPlane ltp(geo::GeodeticPoint{53.5, 8.1, 0.0});
+  TauvFilterParams p;
+  p.plan_rate_hz = 0.0;
+  p.plan.start = Vec3(0, 0, -20);
+  p.ds_nav_rate_hz = 200.0;
+  TauvFilter f;
+  if (!f.configure(p, ltp)) state.SkipWithError("configure");
+  auto usbl = [&](double t) {
+    Measurement m;
+    m.kind = MeasurementKind::kUsblRelative;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.1;
+    m.angle_sigma_rad = 0.01;
+    m.range_m = 8.0;
+    m.elevation_rad = -1.5;
+    return m;
+  };
+  const double t_end = 12.0, dt = 0.0095;  // 1053 fixes in the last 10 s: the log is full
+  for (double t = dt; t <= t_end; t += dt) {
+    Measurement ds;
+    ds.kind = MeasurementKind::kDsNavigation;
+    ds.t_valid_s = t;
+    ds.pose.position = Vec3(0.5 * t, 0, -12);
+    f.fuse(ds, t);
+    f.fuse(usbl(t), t);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(f.fuse(usbl(t_end - p.history_s + 0.05), t_end));
+  state.counters["replays"] = f.counters().replays;
+}
+BENCHMARK(BM_TauvFilterWorstCaseReplay)->Unit(benchmark::kMicrosecond);
 
 #ifdef MOBIDOCK_BENCH_SIM
 const std::string kSource = MOBIDOCK_SOURCE_DIR;

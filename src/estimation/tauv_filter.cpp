@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -128,13 +129,23 @@ struct TauvFilter::Impl {
 TauvFilter::TauvFilter() = default;
 TauvFilter::~TauvFilter() = default;
 
+namespace {
+/// A number for a message: 6 significant digits, so 1e-300 reads as 1e-300 (not 0.000000)
+/// and 1e308 as 1e+308 (not 309 digits).
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+}  // namespace
+
 Status TauvFilterParams::validate() const {
   // One rule for every range: the name, the value and the bounds in the message.
   auto range = [](const char* n, double v, double lo, double hi, bool lo_open) {
     const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
     return ok ? Status::ok()
-              : Status::invalid(std::string("filter.") + n + " must be in " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "], got " + std::to_string(v));
+              : Status::invalid(std::string("filter.") + n + " must be in " + (lo_open ? "(" : "[") + num(lo) + ", " +
+                                num(hi) + "], got " + num(v));
   };
   auto pos = [&](const char* n, double v, double hi) { return range(n, v, 0.0, hi, true); };
   // Upper bounds: far beyond any sensible value, so a mistyped exponent is caught.
@@ -148,22 +159,25 @@ Status TauvFilterParams::validate() const {
                           pos("max_gap_s", max_gap_s, 600.0), range("future_tolerance_s", future_tolerance_s, 0.0, 10.0, false),
                           range("ds_nav_rate_hz", ds_nav_rate_hz, 0.0, 1000.0, true), pos("coast_after_s", coast_after_s, 3600.0),
                           range("lost_after_s", lost_after_s, coast_after_s, 3600.0, false),
-                          pos("recovery_after_s", recovery_after_s, 3600.0), pos("recovery_speed_sigma_mps", recovery_speed_sigma_mps, 100.0)}) {
+                          pos("recovery_after_s", recovery_after_s, 3600.0), pos("recovery_speed_sigma_mps", recovery_speed_sigma_mps, 100.0),
+                          pos("marker_recovery_after_s", marker_recovery_after_s, 3600.0)}) {
     if (!s) return s;
   }
   if (!(gate_probability > 0.5 && gate_probability < 1.0))
-    return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + std::to_string(gate_probability));
+    return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + num(gate_probability));
   // 0 disables the plan; otherwise at least one per history window (a smaller rate is one
   // pseudo-measurement per hours: surely a mistake) and at most 100 Hz.
   if (!(plan_rate_hz == 0.0 || (plan_rate_hz >= 1e-3 && plan_rate_hz <= 100.0)))
-    return Status::invalid("filter.plan_rate_hz must be 0 (off) or in [0.001, 100], got " + std::to_string(plan_rate_hz));
-  if (!(log_capacity >= 16 && log_capacity <= 16384)) return Status::invalid("filter.log_capacity must be in [16, 16384], got " + std::to_string(log_capacity));
+    return Status::invalid("filter.plan_rate_hz must be 0 (off) or in [0.001, 100], got " + num(plan_rate_hz));
+  if (!(log_capacity >= 16 && log_capacity <= 16384)) return Status::invalid("filter.log_capacity must be in [16, 16384], got " + num(log_capacity));
   if (!(recovery_min_gated >= 1 && recovery_min_gated <= 1000))
-    return Status::invalid("filter.recovery_min_gated must be in [1, 1000], got " + std::to_string(recovery_min_gated));
-  if (!(plan_max_gated >= 1 && plan_max_gated <= 1000)) return Status::invalid("filter.plan_max_gated must be in [1, 1000], got " + std::to_string(plan_max_gated));
+    return Status::invalid("filter.recovery_min_gated must be in [1, 1000], got " + num(recovery_min_gated));
+  if (!(marker_recovery_min_gated >= 1 && marker_recovery_min_gated <= 100000))
+    return Status::invalid("filter.marker_recovery_min_gated must be in [1, 100000], got " + num(marker_recovery_min_gated));
+  if (!(plan_max_gated >= 1 && plan_max_gated <= 1000)) return Status::invalid("filter.plan_max_gated must be in [1, 1000], got " + num(plan_max_gated));
   if (std::max(max_gap_s, history_s) / max_predict_step_s > 1e4)
     return Status::invalid("filter.max_predict_step_s: max(max_gap_s, history_s) / max_predict_step_s must be <= 10000 (the prediction's step bound), got " +
-                           std::to_string(std::max(max_gap_s, history_s) / max_predict_step_s));
+                           num(std::max(max_gap_s, history_s) / max_predict_step_s));
   if (!plan.start.allFinite() || !std::isfinite(plan.yaw_rad) || !(plan.speed_mps >= 0.0 && plan.speed_mps <= 100.0) ||
       !(std::abs(plan.t0_s) <= kMaxTimeS))
     return Status::invalid("filter.plan must be finite (speed in [0, 100] m/s, |t0_s| <= 1e9 s)");
@@ -191,7 +205,8 @@ Status TauvFilter::configure(const TauvFilterParams& p, const geo::LocalTangentP
   t_ = now_ = last_fix_now_ = p.plan.t0_s;
   next_plan_t_ = t_ + (p.plan_rate_hz > 0.0 ? 1.0 / p.plan_rate_hz : 0.0);
   plan_active_ = p.plan_rate_hz > 0.0;
-  plan_gated_run_ = fixes_since_init_ = gated_run_ = 0;
+  plan_gated_run_ = fixes_since_init_ = gated_run_ = marker_gated_run_ = 0;
+  last_marker_now_ = t_;
   lost_ = reported_lost_ = false;
   counters_ = FilterCounters{};
   configured_ = true;
@@ -441,8 +456,8 @@ void TauvFilter::restart(const TauvState& x, const Mat12& P, double t_valid) noe
   advance(t_end);
   snapshot();
   stopPlan();
-  last_fix_now_ = now_;
-  fixes_since_init_ = gated_run_ = 0;
+  last_fix_now_ = last_marker_now_ = now_;
+  fixes_since_init_ = gated_run_ = marker_gated_run_ = 0;
   im.have_first_gated = false;
   lost_ = false;
 }
@@ -520,6 +535,23 @@ bool TauvFilter::reinitialiseFrom(const Measurement& m) noexcept {
     P.block<3, 3>(0, 0) = ps * ps * Eigen::Matrix3d::Identity();
     P.block<3, 3>(3, 3) = as * as * Eigen::Matrix3d::Identity();
     P.block<3, 3>(6, 6) = vs * vs * Eigen::Matrix3d::Identity();
+  } else if (m.kind == MeasurementKind::kMarker) {
+    // The TAUV pose from the marker board's, through the DS pose at the fix's time; the
+    // velocity is kept (the markers do not measure it), its covariance re-opened.
+    const std::optional<geo::Pose> ds = dsPoseAt(m.t_valid_s);
+    if (!ds) return false;
+    const geo::Pose tauv = (*ds) * p.ds_camera * m.pose * p.tauv_marker.inverse();
+    x.p = tauv.position;
+    x.q = tauv.orientation.normalized();
+    const double ps = std::max(m.position_sigma_m, 1e-4) + p.ds_position_sigma_m, as = std::max(m.angle_sigma_rad, 1e-5);
+    // The marker's angle error moves the CG by the board's lever arm.
+    const double lever = p.tauv_marker.position.norm();
+    P.block<3, 3>(0, 0) = (ps * ps + lever * lever * as * as) * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(3, 3) = as * as * Eigen::Matrix3d::Identity();
+    const double vs = p.init_speed_sigma_mps;
+    P.block<3, 3>(6, 6) = im.ukf.covariance().block<3, 3>(6, 6) + vs * vs * Eigen::Matrix3d::Identity();
+    x.w = im.ukf.state().w;
+    P.block<3, 3>(9, 9) += im.ukf.covariance().block<3, 3>(9, 9);
   } else {
     Vec3 pos;
     Eigen::Matrix3d R;
@@ -637,7 +669,17 @@ FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
         im.first_gated_R = R;
       }
       const bool persistent = gated_run_ >= im.p.recovery_min_gated && now_ - last_fix_now_ >= im.p.recovery_after_s;
-      if ((lost_ || fixes_since_init_ == 0 || persistent) && reinitialiseFrom(m)) result = FuseStatus::kReinitialised;
+      const bool markers_persistent = m.kind == MeasurementKind::kMarker && marker_gated_run_ + 1 >= im.p.marker_recovery_min_gated &&
+                                      now_ - last_marker_now_ >= im.p.marker_recovery_after_s;
+      if ((lost_ || fixes_since_init_ == 0 || persistent || markers_persistent) && reinitialiseFrom(m)) result = FuseStatus::kReinitialised;
+    }
+    if (m.kind == MeasurementKind::kMarker) {
+      if (result == FuseStatus::kFused) {
+        marker_gated_run_ = 0;
+        last_marker_now_ = now_;
+      } else if (result == FuseStatus::kRejectedByGate) {
+        ++marker_gated_run_;
+      }
     }
   }
   return count(m.kind, result);

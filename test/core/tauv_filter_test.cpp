@@ -520,6 +520,46 @@ TEST(TauvFilterRecovery, PersistentlyGatedFixesReinitialiseFromTelemetry) {
   EXPECT_EQ(s.f.counters().reinits, before + 1);
 }
 
+// Item 1: markers, 10-50x more precise than the acoustic fixes, all gated for
+// marker_recovery_after_s (1 s, at least 10 of them) while nothing else disagrees: the TAUV
+// was bumped 0.3 m (as in a contact); the pose is re-initialised from the marker.
+TEST(TauvFilterRecovery, PersistentlyGatedMarkersReinitialiseThePose) {
+  Scene s;
+  Vec3 bump = Vec3::Zero();
+  auto marker = [&](double t) {
+    const Measurement ds = s.dsNav(t);
+    geo::Pose tauv{s.at(t).p + bump, s.at(t).q};
+    const geo::Pose rel = (ds.pose * s.p.ds_camera).inverse() * tauv * s.p.tauv_marker;
+    Measurement m;
+    m.kind = MeasurementKind::kMarker;
+    m.t_valid_s = t;
+    m.position_sigma_m = 0.01;
+    m.angle_sigma_rad = 0.0087;
+    m.pose = rel;
+    return m;
+  };
+  auto run = [&](double t0, double t1) {
+    for (int k = static_cast<int>(std::lround(t0 / kDt)) + 1; k * kDt <= t1 + 1e-9; ++k) {
+      const double t = k * kDt;
+      s.f.predictTo(t);
+      s.f.fuse(s.dsNav(t), t);
+      s.f.fuse(marker(t), t);
+    }
+  };
+  run(0.0, 3.0);
+  ASSERT_EQ(s.f.counters().reinits, 0u);
+  EXPECT_LT((s.f.state().p - s.at(3.0).p).norm(), 0.05);
+  bump = Vec3(0.0, 0.3, 0.0);
+  run(3.0, 3.9);
+  EXPECT_EQ(s.f.counters().reinits, 0u) << "9 gated, 0.9 s: not yet";
+  run(3.9, 4.1);
+  EXPECT_EQ(s.f.counters().reinits, 1u);
+  EXPECT_LT((s.f.state().p - (s.at(4.1).p + bump)).norm(), 0.03);
+  run(4.1, 6.0);
+  EXPECT_EQ(s.f.counters().reinits, 1u);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+}
+
 // Item 1: tracking, coasting after coast_after_s without a fix, lost after lost_after_s.
 TEST(TauvFilterRecovery, TrackCoastsThenIsLostWithoutFixes) {
   CurrentScene s(0.0);

@@ -33,7 +33,11 @@
 ///   re-initialises from the gated fix itself: from telemetry, its full pose and velocity with
 ///   the sender's own sigmas; from a USBL or SV fix, the position with the fix's covariance and
 ///   the velocity from the first and last gated position fixes of the run (or zero, with
-///   `recovery_speed_sigma_mps`). The history is cleared; counted in `reinits`.
+///   `recovery_speed_sigma_mps`). Markers, the most precise fixes, have their own rule: every
+///   marker gated for `marker_recovery_after_s` (and `marker_recovery_min_gated` of them)
+///   while the other fixes still pass (they are 10-50x wider): re-initialise the pose from the
+///   marker (its sigmas), the velocity kept with `init_speed_sigma_mps`. The history is
+///   cleared; counted in `reinits`.
 /// - **The plan in a current**: the planned speed is through the water, so the pseudo-
 ///   measurement is |v - c| with c the water current given by setWaterCurrent() (zero until
 ///   then). It only stands in for velocity information: it stops for good at the first
@@ -124,6 +128,8 @@ struct TauvFilterParams {
   int recovery_min_gated = 3;          ///< ... and at least this many gated fixes, >= 1
   double recovery_speed_sigma_mps = 1.5;  ///< [m/s] velocity sigma of a re-init without velocity, > 0
   int plan_max_gated = 3;              ///< consecutive gated plan updates that stop the plan, >= 1
+  double marker_recovery_after_s = 1.0;  ///< [s] every marker gated this long: re-initialise from one, > 0
+  int marker_recovery_min_gated = 10;  ///< ... and at least this many gated markers, >= 1
   // Sensor geometry, body frames.
   geo::Pose ds_usbl;                   ///< T_ds_from_usbl
   geo::Pose ds_camera;                 ///< T_ds_from_camera
@@ -215,6 +221,8 @@ class TauvFilter {
   double last_fix_now_ = 0.0;      // now when a position-bearing fix was last fused (or the (re-)init)
   int fixes_since_init_ = 0;
   int gated_run_ = 0;              // position-bearing fixes gated since the last fused one
+  int marker_gated_run_ = 0;       // markers gated since the last fused marker
+  double last_marker_now_ = 0.0;   // now when a marker was last fused
   bool lost_ = false;              // a gap reset: lost until the next fix fuses or re-initialises
   bool reported_lost_ = false;
   double last_nis_ = 0.0;

@@ -1,10 +1,6 @@
 # Issue #10 item 1, case (b): a fast TAUV (speed stepped within 0.5..1.0 m/s) on a slow turn
 # (rudder held at 3 deg to port) in a 0.57 m/s current to the north, with 3 s of acoustic
 # latency on USBL and telemetry and markers seen only within 3 m.
-# The filter's process noise is raised to what this TAUV does: 0.05 m/s speed steps every 5 s
-# at up to 1 m/s, and a turn in a current, which the constant-turn model gets wrong by about
-# |current| x turn rate (it turns the whole ground velocity, the current's part included).
-# With the defaults (0.02, 0.005) 48/50 (pid) and 49/50 (mpc) seeds dock (docs/estimation.md).
 name: stress_fast_turn_latency
 duration_s: 900
 tauv:
@@ -20,5 +16,4 @@ sensors:
   telemetry: {rate_hz: 0.5, latency_s: 3.0}
   marker: {max_range_m: 3.0, rate_hz: 10, sigma_m: 0.01}
 guidance: {close_range: pid}
-filter: {accel_noise: 0.05, angular_accel_noise: 0.02}
 success: {max_distance_m: 0.05, max_rel_speed_mps: 0.05, hold_s: 2.0}
