@@ -143,7 +143,8 @@ void BM_TauvFilterWorstCaseReplay(benchmark::State& state) {
     f.fuse(ds, t);
     f.fuse(usbl(t), t);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(f.fuse(usbl(t_end - p.history_s + 0.05), t_end));
+  // Just after the oldest snapshot (the snapshot ring has log_capacity entries too: 9.7 s here).
+  for (auto _ : state) benchmark::DoNotOptimize(f.fuse(usbl(t_end - 9.5), t_end));
   state.counters["replays"] = f.counters().replays;
 }
 BENCHMARK(BM_TauvFilterWorstCaseReplay)->Unit(benchmark::kMicrosecond);

@@ -179,6 +179,8 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     f->read("recovery_min_gated", s.filter.recovery_min_gated);
     f->read("recovery_speed_sigma_mps", s.filter.recovery_speed_sigma_mps);
     f->read("plan_max_gated", s.filter.plan_max_gated);
+    f->read("marker_recovery_after_s", s.filter.marker_recovery_after_s);
+    f->read("marker_recovery_min_gated", s.filter.marker_recovery_min_gated);
   }
   if (auto su = m.optionalChild("success")) {
     su->read("max_distance_m", s.success.max_distance_m);
