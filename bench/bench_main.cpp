@@ -47,16 +47,25 @@ void BM_GuidanceStep(benchmark::State& state) {
 BENCHMARK(BM_GuidanceStep);
 
 // One warm-started MPC solve in the closed-loop sequence (horizon = range arg, dt 0.1 s).
-void mpcBench(benchmark::State& state, std::optional<guidance::MpcAlgorithm> alg, bool split) {
+// With `envelope`, the safety envelope is on and the docking point is the reference (the
+// close-range waypoint), which makes the law solve the joint problem with J_env.
+void mpcBench(benchmark::State& state, std::optional<guidance::MpcAlgorithm> alg, bool split, bool envelope = false) {
   guidance::MpcParams p;  // the library defaults unless an algorithm is named
   p.horizon = static_cast<int>(state.range(0));
   if (alg) p.algorithm = *alg;
   p.split_axes = split;
   guidance::MpcLaw law;
-  if (!law.configure(p, guidance::AttitudeParams{})) state.SkipWithError("configure");
+  const guidance::SafetyEnvelopeParams env;
+  if (!law.configure(p, guidance::AttitudeParams{}, envelope ? &env : nullptr)) state.SkipWithError("configure");
   // Pre-record the sequence's problems, then time solves of them in order with warm starts.
   std::vector<guidance::MpcProblem> seq;
   bench::runMpcSequence(law, 300, [&](const guidance::MpcProblem& pb, const Vec3&) { seq.push_back(pb); });
+  for (guidance::MpcProblem& pb : seq) {
+    pb.has_dock = envelope;
+    pb.q0 = pb.r0;
+    pb.qv0 = pb.rv0;
+    pb.qa0 = pb.ra0;
+  }
   std::size_t k = 0;
   long evals = 0;
   law.reset();
@@ -75,10 +84,12 @@ void BM_MpcSolve(benchmark::State& s) { mpcBench(s, std::nullopt, true); }
 void BM_MpcSolveSlsqp(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, true); }
 void BM_MpcSolveJointSlsqp(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kSlsqp, false); }
 void BM_MpcSolveCcsaq(benchmark::State& s) { mpcBench(s, guidance::MpcAlgorithm::kCcsaq, true); }
+void BM_MpcSolveEnvelope(benchmark::State& s) { mpcBench(s, std::nullopt, true, true); }
 BENCHMARK(BM_MpcSolve)->Arg(20)->Arg(10)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveJointSlsqp)->Arg(20)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MpcSolveCcsaq)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcSolveEnvelope)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 // One UKF predict (12-D TAUV state, 25 sigma points) plus one 3-D position update.
 template <typename Filter>
