@@ -165,8 +165,9 @@ TEST(Realtime, CounterSeesAllocations) {
 
 TEST(Realtime, GuidanceStepWithZemAndPidAllocatesNothing) { EXPECT_EQ(allocationsOverApproach(LawType::kPid), 0); }
 
-// NLopt's C code mallocs its SLSQP work arrays inside nlopt_optimize (not seen here); our own
-// MPC code around it must not add any C++ allocation.
+// NLopt's C code mallocs its work arrays inside nlopt_optimize (not seen by this operator new
+// counter; malloc_count_test.cpp counts them at the malloc level); our own MPC code around it,
+// envelope term included, must not add any C++ allocation.
 TEST(Realtime, GuidanceStepWithMpcAllocatesNothingInOurCode) { EXPECT_EQ(allocationsOverApproach(LawType::kMpc), 0); }
 
 }  // namespace

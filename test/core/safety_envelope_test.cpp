@@ -2,6 +2,7 @@
 // The safety envelope: exact answers from the rule in safety_envelope.hpp, worked by hand
 // with the default profiles (closing: 0.10 m/s within 0.25 m, +0.2 m/s per m, cap 1.0;
 // relative: 0.15 m/s within 1 m, +0.2 m/s per m, cap 1.5; tau = 1 s).
+#include "mobidock/config/params_yaml.hpp"
 #include "mobidock/guidance/safety_envelope.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 
@@ -192,6 +193,32 @@ TEST(SafetyEnvelope, GuidanceReportsWhatTheEnvelopeDid) {
   EXPECT_EQ(g.envelopeCounters().saturated, 1u);
   g.reset();
   EXPECT_EQ(g.envelopeCounters().saturated, 0u);
+}
+
+TEST(SafetyEnvelope, YamlKeysAreReadAndCheckedByName) {
+  const GuidanceParams g = config::loadGuidanceFile(std::string(MOBIDOCK_CONFIG_DIR) + "/guidance.yaml", Vec3(0, 0, 0.6), LawType::kMpc);
+  EXPECT_TRUE(g.envelope.enabled);
+  EXPECT_EQ(g.envelope.closing.min_mps, 0.10);
+  EXPECT_EQ(g.envelope.relative.start_m, 1.0);
+  EXPECT_EQ(g.waypoints[2].mpc.max_time_s, 0.02);
+  const config::MapReader m = config::MapReader::fromString(
+      "envelope: {time_constant_s: 2.0, closing: {min_mps: 0.2, slope_per_s: 0.1}, relative: {max_mps: 0.9}}\n"
+      "mpc: {w_envelope: 5.0, max_time_s: 0.0}\n",
+      "test");
+  const GuidanceParams h = config::loadGuidanceParams(m, Vec3(0, 0, 0.6), LawType::kMpc);
+  EXPECT_EQ(h.envelope.time_constant_s, 2.0);
+  EXPECT_EQ(h.envelope.closing.min_mps, 0.2);
+  EXPECT_EQ(h.envelope.closing.slope_per_s, 0.1);
+  EXPECT_EQ(h.envelope.relative.max_mps, 0.9);
+  EXPECT_EQ(h.waypoints[2].mpc.w_envelope, 5.0);
+  EXPECT_EQ(h.waypoints[2].mpc.max_time_s, 0.0);
+  try {
+    config::loadGuidanceParams(config::MapReader::fromString("envelope: {closing: {min_mps: 0.01}}\n", "test"), Vec3(0, 0, 0.6),
+                               LawType::kPid);
+    ADD_FAILURE() << "accepted closing.min_mps 0.01";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("guidance.envelope.closing.min_mps"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
