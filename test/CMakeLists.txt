@@ -17,6 +17,7 @@ add_executable(mobidock_core_tests
   core/rules_test.cpp
   core/ukf_filterpy_test.cpp
   core/consistency_power_test.cpp
+  core/mutation_kills_test.cpp
 )
 target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
 target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
