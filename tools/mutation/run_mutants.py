@@ -26,6 +26,7 @@ counted as killed, as a hang is a caught fault, and reported separately), build_
 build ran past --build-timeout: the machine, not the mutant; not counted, rerun it with --only).
 
   tools/mutation/run_mutants.py --build build-mut --sample 60 --seed 1 --out mutants.tsv
+(it runs every build and test at nice 10 itself: do not nice it again, or it runs at 19)
   tools/mutation/run_mutants.py --list            # print the whole mutant population
 
 Set up the build tree once (Release, its own directory):
@@ -164,14 +165,22 @@ def apply(m, text):
 
 
 def run(cmd, timeout, cwd=ROOT):
+    """Runs cmd at nice 10 in its own process group; on a timeout or an interruption the whole
+    group (make and its compilers, or a test binary) is killed, not just the first process."""
     t0 = time.monotonic()
+    p = subprocess.Popen(["nice", "-n", "10"] + cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, errors="replace", start_new_session=True)
     try:
-        p = subprocess.run(["nice", "-n", "10"] + cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                           timeout=timeout, text=True, errors="replace")
-        return p.returncode, p.stdout, time.monotonic() - t0
-    except subprocess.TimeoutExpired as e:
-        out = e.stdout.decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
+        out, _ = p.communicate(timeout=timeout)
+        return p.returncode, out, time.monotonic() - t0
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
         return None, out, time.monotonic() - t0
+    except BaseException:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+        raise
 
 
 def first_failure(out):
