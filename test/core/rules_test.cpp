@@ -492,15 +492,7 @@ TEST_P(GatePerDimension, FilterTurnsFromFusedToGatedAtTheChiSquareQuantileOfTheD
   p.plan_rate_hz = 0.0;
   p.init_position_sigma_m = 0.5;
   p.gate_probability = prob;
-  auto probeAt = [&](double err, double* nis) {
-    estimation::TauvFilter f;
-    EXPECT_TRUE(f.configure(p, ltp));
-    f.predictTo(1.0);
-    Measurement ds;
-    ds.kind = MeasurementKind::kDsNavigation;
-    ds.t_valid_s = 1.0;
-    ds.pose.position = Vec3(0.5, 0, -18.5);
-    f.fuse(ds);
+  auto probeMeasurement = [&](double err) {
     Measurement m;
     m.kind = probe.kind;
     m.t_valid_s = 1.0;
@@ -527,7 +519,21 @@ TEST_P(GatePerDimension, FilterTurnsFromFusedToGatedAtTheChiSquareQuantileOfTheD
       }
       default: ADD_FAILURE() << "no probe for this kind";
     }
-    const estimation::FuseStatus s = f.fuse(m);
+    return m;
+  };
+  auto probeAt = [&](double err, double* nis) {
+    estimation::TauvFilter f;
+    EXPECT_TRUE(f.configure(p, ltp));
+    f.predictTo(1.0);
+    Measurement ds;
+    ds.kind = MeasurementKind::kDsNavigation;
+    ds.t_valid_s = 1.0;
+    ds.pose.position = Vec3(0.5, 0, -18.5);
+    f.fuse(ds);
+    // One consistent fix first: a filter that has fused nothing since its initialisation
+    // re-initialises from a gated fix (the lost-track recovery) instead of rejecting it.
+    EXPECT_EQ(f.fuse(probeMeasurement(0.0)), estimation::FuseStatus::kFused);
+    const estimation::FuseStatus s = f.fuse(probeMeasurement(err));
     *nis = f.lastNis();
     return s;
   };
