@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <utility>
 
@@ -28,5 +29,13 @@ class Status {
   StatusCode code_ = StatusCode::kOk;
   std::string message_;
 };
+
+/// A number for a message: 6 significant digits ("1e-300", "-0.5", "1.79769e+308"), never the
+/// 300 digits std::to_string's fixed-point form gives near 1e308.
+inline std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 }  // namespace mobidock

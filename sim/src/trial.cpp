@@ -147,8 +147,8 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
                                                       {"marker", sp.marker.latency_s}, {"sv_usbl", sp.sv_usbl.latency_s}};
   for (const auto& [name, latency] : latencies) {
     if (latency >= fp.history_s && (std::string(name) != "sv_usbl" || sp.sv_usbl.enabled)) {
-      throw std::invalid_argument(scenario_.source + ": filter.history_s (" + std::to_string(fp.history_s) + " s) must exceed sensors." + name +
-                                  ".latency_s (" + std::to_string(latency) + " s), or every such fix is dropped as too_old");
+      throw std::invalid_argument(scenario_.source + ": filter.history_s (" + formatNumber(fp.history_s) + " s) must exceed sensors." + name +
+                                  ".latency_s (" + formatNumber(latency) + " s), or every such fix is dropped as too_old");
     }
   }
   if (Status s = filter_.configure(fp, *ltp_); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
@@ -160,7 +160,8 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   result_.seed = options.seed;
   sample_.ds = ds_->kinematics();
   sample_.tauv = tauv_->kinematics();
-  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, gp.metric);
+  metric_ = gp.metric;
+  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, metric_);
 }
 
 Trial::~Trial() = default;
@@ -173,6 +174,7 @@ void Trial::finish(Outcome o, const std::string& reason) {
   result_.terminal_error_m = sample_.error.position_m;
   result_.measurements = bus_->counters();
   result_.filter = filter_.counters();
+  result_.envelope = guidance_.envelopeCounters();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   result_.tauv_abs_rms_m = n_abs_ ? std::sqrt(sum2_abs_ / n_abs_) : nan;
   result_.rel_rms_close_m = n_close_ ? std::sqrt(sum2_close_ / n_close_) : nan;
@@ -241,10 +243,11 @@ bool Trial::step() {
   const Vec3 v_water = ds_odom.twist.linear - scenario_.current.velocity(t_);
   guidance::GuidanceOutput g;
   control::ThrusterAllocator<8>::Thrusts f = control::ThrusterAllocator<8>::Thrusts::Zero();
+  control::AllocationStatus alloc = control::AllocationStatus::kOk;  // zero thrust is allocated exactly
   if (hold == DsHold::kNone) {
     g = guidance_.step(ds_odom, tauv_odom, dt_c);
     if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
-    f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+    f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc, nullptr, &alloc);
   } else {
     // Not stepped, so not faulted: the sample says why (hold) and what was commanded.
     g.status = guidance::StepStatus::kOk;
@@ -252,11 +255,13 @@ bool Trial::step() {
       ++result_.hold_track_lost_steps;
       g.command.linear_acc = -v_water / kHoldBrakeTauS;
       g.command.angular_acc = -ds_odom.twist.angular / kHoldBrakeTauS;
-      f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc);
+      f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc, nullptr, &alloc);
     } else {
       ++result_.hold_no_ds_nav_steps;  // no navigation: no basis even for braking
     }
   }
+  if (alloc == control::AllocationStatus::kSaturated) ++result_.allocation_saturated_steps;
+  else if (alloc != control::AllocationStatus::kOk) ++result_.allocation_faults;
   ds_->commandThrusters(f.data(), 8);
   double frac = 0.0;
   for (int i = 0; i < 8; ++i) frac = std::isnan(f(i)) ? f(i) : std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);  // a NaN stays visible
@@ -283,7 +288,7 @@ bool Trial::step() {
   sample_.ds = ds_k;
   sample_.tauv = tauv_k;
   sample_.guidance = g;
-  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, guidance::DockingMetricParams{});
+  sample_.error = guidance::dockingError(sample_.ds, ds_interface_, sample_.tauv, tauv_interface_, metric_);
   sample_.max_thrust_fraction = frac;
   sample_.contact = contact;
   sample_.hold = hold;
@@ -292,12 +297,12 @@ bool Trial::step() {
   if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {
     finish(Outcome::kAborted, "vehicle state became non-finite");
   } else if (result_.contact_speed_mps > scenario_.max_contact_speed_mps) {
-    finish(Outcome::kCollision, "hull contact at " + std::to_string(result_.contact_speed_mps) + " m/s");
+    finish(Outcome::kCollision, "hull contact at " + formatNumber(result_.contact_speed_mps) + " m/s");
   } else if (g.status == guidance::StepStatus::kNonFiniteInput || g.status == guidance::StepStatus::kNotConfigured) {
     finish(Outcome::kAborted, std::string("guidance reported ") + guidance::toString(g.status));
   } else if (criterion_.update(sample_.error, dt_c)) {
     result_.time_to_dock_s = t_;
-    finish(Outcome::kDocked, "interfaces within tolerance for " + std::to_string(scenario_.success.hold_s) + " s");
+    finish(Outcome::kDocked, "interfaces within tolerance for " + formatNumber(scenario_.success.hold_s) + " s");
   } else if ((sample_.ds.pose.position - sample_.tauv.pose.position).norm() > scenario_.abort_distance_m) {
     finish(Outcome::kAborted, "DS farther than abort_distance_m from the TAUV");
   } else if (t_ >= scenario_.duration_s - 1e-9) {

@@ -59,6 +59,14 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   j.set("guidance_faults", r.guidance_faults);
   j.set("hold_no_ds_nav_steps", r.hold_no_ds_nav_steps);
   j.set("hold_track_lost_steps", r.hold_track_lost_steps);
+  j.set("allocation_saturated_steps", r.allocation_saturated_steps);
+  j.set("allocation_faults", r.allocation_faults);
+  io::JsonSummary env;
+  env.set("steps", static_cast<std::uint64_t>(r.envelope.steps));
+  env.set("limited", static_cast<std::uint64_t>(r.envelope.limited));
+  env.set("saturated", static_cast<std::uint64_t>(r.envelope.saturated));
+  env.set("max_correction_mps2", r.envelope.max_correction_mps2);
+  j.setObject("envelope", env);
   io::JsonSummary est;
   est.set("tauv_position_rms_m", r.tauv_abs_rms_m);
   est.set("relative_position_rms_close_m", r.rel_rms_close_m);

@@ -9,7 +9,7 @@ namespace mobidock::control {
 
 Status RigidBodyParams::validate(const std::string& name) const {
   auto bad = [&](const std::string& what) { return Status::invalid(name + ": " + what); };
-  if (!(mass_kg > 0.0 && std::isfinite(mass_kg))) return bad("mass must be > 0, got " + std::to_string(mass_kg));
+  if (!(mass_kg > 0.0 && std::isfinite(mass_kg))) return bad("mass must be > 0, got " + formatNumber(mass_kg));
   if (!(inertia_diag.allFinite() && inertia_diag.minCoeff() > 0.0)) return bad("inertia diagonal must be > 0");
   if (!cob_in_body.allFinite()) return bad("centre of buoyancy must be finite");
   if (!(weight_n > 0.0 && std::isfinite(weight_n))) return bad("weight must be > 0");

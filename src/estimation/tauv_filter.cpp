@@ -129,23 +129,13 @@ struct TauvFilter::Impl {
 TauvFilter::TauvFilter() = default;
 TauvFilter::~TauvFilter() = default;
 
-namespace {
-/// A number for a message: 6 significant digits, so 1e-300 reads as 1e-300 (not 0.000000)
-/// and 1e308 as 1e+308 (not 309 digits).
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-}  // namespace
-
 Status TauvFilterParams::validate() const {
   // One rule for every range: the name, the value and the bounds in the message.
   auto range = [](const char* n, double v, double lo, double hi, bool lo_open) {
     const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
     return ok ? Status::ok()
-              : Status::invalid(std::string("filter.") + n + " must be in " + (lo_open ? "(" : "[") + num(lo) + ", " +
-                                num(hi) + "], got " + num(v));
+              : Status::invalid(std::string("filter.") + n + " must be in " + (lo_open ? "(" : "[") + formatNumber(lo) + ", " +
+                                formatNumber(hi) + "], got " + formatNumber(v));
   };
   auto pos = [&](const char* n, double v, double hi) { return range(n, v, 0.0, hi, true); };
   // Upper bounds: far beyond any sensible value, so a mistyped exponent is caught.
@@ -164,20 +154,20 @@ Status TauvFilterParams::validate() const {
     if (!s) return s;
   }
   if (!(gate_probability > 0.5 && gate_probability < 1.0))
-    return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + num(gate_probability));
+    return Status::invalid("filter.gate_probability must be in (0.5, 1), got " + formatNumber(gate_probability));
   // 0 disables the plan; otherwise at least one per history window (a smaller rate is one
   // pseudo-measurement per hours: surely a mistake) and at most 100 Hz.
   if (!(plan_rate_hz == 0.0 || (plan_rate_hz >= 1e-3 && plan_rate_hz <= 100.0)))
-    return Status::invalid("filter.plan_rate_hz must be 0 (off) or in [0.001, 100], got " + num(plan_rate_hz));
-  if (!(log_capacity >= 16 && log_capacity <= 16384)) return Status::invalid("filter.log_capacity must be in [16, 16384], got " + num(log_capacity));
+    return Status::invalid("filter.plan_rate_hz must be 0 (off) or in [0.001, 100], got " + formatNumber(plan_rate_hz));
+  if (!(log_capacity >= 16 && log_capacity <= 16384)) return Status::invalid("filter.log_capacity must be in [16, 16384], got " + formatNumber(log_capacity));
   if (!(recovery_min_gated >= 1 && recovery_min_gated <= 1000))
-    return Status::invalid("filter.recovery_min_gated must be in [1, 1000], got " + num(recovery_min_gated));
+    return Status::invalid("filter.recovery_min_gated must be in [1, 1000], got " + formatNumber(recovery_min_gated));
   if (!(marker_recovery_min_gated >= 1 && marker_recovery_min_gated <= 100000))
-    return Status::invalid("filter.marker_recovery_min_gated must be in [1, 100000], got " + num(marker_recovery_min_gated));
-  if (!(plan_max_gated >= 1 && plan_max_gated <= 1000)) return Status::invalid("filter.plan_max_gated must be in [1, 1000], got " + num(plan_max_gated));
+    return Status::invalid("filter.marker_recovery_min_gated must be in [1, 100000], got " + formatNumber(marker_recovery_min_gated));
+  if (!(plan_max_gated >= 1 && plan_max_gated <= 1000)) return Status::invalid("filter.plan_max_gated must be in [1, 1000], got " + formatNumber(plan_max_gated));
   if (std::max(max_gap_s, history_s) / max_predict_step_s > 1e4)
     return Status::invalid("filter.max_predict_step_s: max(max_gap_s, history_s) / max_predict_step_s must be <= 10000 (the prediction's step bound), got " +
-                           num(std::max(max_gap_s, history_s) / max_predict_step_s));
+                           formatNumber(std::max(max_gap_s, history_s) / max_predict_step_s));
   if (!plan.start.allFinite() || !std::isfinite(plan.yaw_rad) || !(plan.speed_mps >= 0.0 && plan.speed_mps <= 100.0) ||
       !(std::abs(plan.t0_s) <= kMaxTimeS))
     return Status::invalid("filter.plan must be finite (speed in [0, 100] m/s, |t0_s| <= 1e9 s)");

@@ -21,7 +21,7 @@ const char* toString(MpcAlgorithm a) {
 
 Status MpcParams::validate() const {
   auto bad = [](const char* name, double v, const char* rule) {
-    return Status::invalid(std::string("mpc.") + name + " must be " + rule + ", got " + std::to_string(v));
+    return Status::invalid(std::string("mpc.") + name + " must be " + rule + ", got " + formatNumber(v));
   };
   if (!(horizon >= 2 && horizon <= kMaxHorizon)) return bad("horizon", horizon, "in [2, 50]");
   if (!(dt > 0.0 && dt <= 2.0)) return bad("dt", dt, "in (0, 2] s");

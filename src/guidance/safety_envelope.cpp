@@ -20,13 +20,13 @@ Status SpeedProfile::validate(const char* name) const {
   const std::string n = std::string("guidance.envelope.") + name;
   if (!(min_mps >= 0.05 && min_mps <= 5.0))
     return Status::invalid(n + ".min_mps must be in [0.05, 5] m/s (>= the docking criterion's 0.05 m/s), got " +
-                           std::to_string(min_mps));
+                           formatNumber(min_mps));
   if (!(max_mps >= min_mps && max_mps <= 20.0))
-    return Status::invalid(n + ".max_mps must be in [min_mps, 20] m/s, got " + std::to_string(max_mps));
+    return Status::invalid(n + ".max_mps must be in [min_mps, 20] m/s, got " + formatNumber(max_mps));
   if (!(slope_per_s > 0.0 && slope_per_s <= 10.0))
-    return Status::invalid(n + ".slope_per_s must be in (0, 10] 1/s, got " + std::to_string(slope_per_s));
+    return Status::invalid(n + ".slope_per_s must be in (0, 10] 1/s, got " + formatNumber(slope_per_s));
   if (!(start_m >= 0.0 && start_m <= 100.0))
-    return Status::invalid(n + ".start_m must be in [0, 100] m, got " + std::to_string(start_m));
+    return Status::invalid(n + ".start_m must be in [0, 100] m, got " + formatNumber(start_m));
   return Status::ok();
 }
 
@@ -34,7 +34,7 @@ Status SafetyEnvelopeParams::validate() const {
   if (Status s = closing.validate("closing"); !s) return s;
   if (Status s = relative.validate("relative"); !s) return s;
   if (!(time_constant_s >= 0.05 && time_constant_s <= 100.0))
-    return Status::invalid("guidance.envelope.time_constant_s must be in [0.05, 100] s, got " + std::to_string(time_constant_s));
+    return Status::invalid("guidance.envelope.time_constant_s must be in [0.05, 100] s, got " + formatNumber(time_constant_s));
   return Status::ok();
 }
 

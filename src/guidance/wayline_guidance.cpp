@@ -42,7 +42,7 @@ Status GuidanceParams::validate() const {
     const std::string where = "guidance.waypoints[" + std::to_string(i) + "]";
     if (!w.offset_in_tauv.allFinite()) return Status::invalid(where + ".offset must be finite");
     if (!(w.threshold_m > 0.0 && w.threshold_m <= 1000.0))
-      return Status::invalid(where + ".threshold_m must be in (0, 1000], got " + std::to_string(w.threshold_m));
+      return Status::invalid(where + ".threshold_m must be in (0, 1000], got " + formatNumber(w.threshold_m));
     Status s;
     switch (w.law) {
       case LawType::kZem: s = w.zem.validate(); break;
@@ -56,11 +56,11 @@ Status GuidanceParams::validate() const {
   if (Status s = attitude.validate(); !s) return s;
   if (Status s = metric.validate(); !s) return s;
   if (!(max_linear_acc > 0.0 && max_linear_acc <= 20.0))
-    return Status::invalid("guidance.max_linear_acc must be in (0, 20], got " + std::to_string(max_linear_acc));
+    return Status::invalid("guidance.max_linear_acc must be in (0, 20], got " + formatNumber(max_linear_acc));
   if (!(max_angular_acc > 0.0 && max_angular_acc <= 20.0))
-    return Status::invalid("guidance.max_angular_acc must be in (0, 20], got " + std::to_string(max_angular_acc));
+    return Status::invalid("guidance.max_angular_acc must be in (0, 20], got " + formatNumber(max_angular_acc));
   if (!(brake_gain >= 0.0 && brake_gain <= 10.0))
-    return Status::invalid("guidance.brake_gain must be in [0, 10], got " + std::to_string(brake_gain));
+    return Status::invalid("guidance.brake_gain must be in [0, 10], got " + formatNumber(brake_gain));
   if (Status s = envelope.validate(); !s) return s;
   return Status::ok();
 }

@@ -214,12 +214,10 @@ TEST(DockingCriterion, EachToleranceIsInclusiveAndSeparate) {
   EXPECT_TRUE(c.within(e));
 }
 
-// DEFECT (reported, not fixed here: guidance/docking_metric.hpp is not this test's to change):
-// with hold_s = 0, which validate() accepts, update() returns true for a sample OUTSIDE the
-// tolerances (held 0 >= hold 0), so a trial with `success.hold_s: 0` "docks" on its first
-// step wherever the DS is. Enable this test with the fix (e.g. return within(e) && held_s_ >=
-// hold_s, or require hold_s > 0).
-TEST(DockingCriterion, DISABLED_ZeroHoldDocksOnTheFirstSampleWithin) {
+// With hold_s = 0 (which validate() accepts) a sample outside the tolerances must not dock:
+// before the fix, held 0 >= hold 0 made a trial with `success.hold_s: 0` "dock" on its first
+// step wherever the DS was.
+TEST(DockingCriterion, ZeroHoldDocksOnTheFirstSampleWithin) {
   guidance::DockingCriterionParams p;
   p.hold_s = 0.0;
   guidance::DockingCriterion c(p);
@@ -623,6 +621,39 @@ TEST(EscortPidIntegral, FreezesWhenSaturatedAndUnwindsWhenTheErrorPullsBack) {
   ds.twist.linear = Vec3(-0.5, 0, 0);
   law.compute(ds, ref, 0.125);
   EXPECT_EQ(law.integral(), Vec3(0.4375, 0, 0));
+}
+
+// ---------------------------------------------------------------------------------------
+// Messages: a number near the largest double reads as 1.79769e+308, not 309 digits
+// ---------------------------------------------------------------------------------------
+
+TEST(ValidationMessages, FormatNumberHasSixSignificantDigits) {
+  EXPECT_EQ(formatNumber(std::numeric_limits<double>::max()), "1.79769e+308");
+  EXPECT_EQ(formatNumber(1e-300), "1e-300");
+  EXPECT_EQ(formatNumber(-0.5), "-0.5");
+  EXPECT_EQ(formatNumber(0.1), "0.1");
+}
+
+TEST(ValidationMessages, CoreValidatorsNameTheFieldAndStayShort) {
+  guidance::EscortPidParams pid;
+  pid.kp = 1e308;
+  const Status sp = pid.validate();
+  ASSERT_FALSE(sp);
+  EXPECT_NE(sp.message().find("pid.kp"), std::string::npos) << sp.message();
+  EXPECT_NE(sp.message().find("1e+308"), std::string::npos) << sp.message();
+  EXPECT_LT(sp.message().size(), 120u) << sp.message();
+  guidance::DockingCriterionParams c;
+  c.hold_s = 1e308;
+  const Status sc = c.validate();
+  ASSERT_FALSE(sc);
+  EXPECT_NE(sc.message().find("success.hold_s"), std::string::npos) << sc.message();
+  EXPECT_LT(sc.message().size(), 120u) << sc.message();
+  estimation::TauvFilterParams f;
+  f.accel_noise = 1e308;
+  const Status sf = f.validate();
+  ASSERT_FALSE(sf);
+  EXPECT_NE(sf.message().find("filter.accel_noise"), std::string::npos) << sf.message();
+  EXPECT_LT(sf.message().size(), 120u) << sf.message();
 }
 
 }  // namespace

@@ -28,6 +28,12 @@ TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
   EXPECT_GT(r.measurements.delivered[static_cast<int>(estimation::MeasurementKind::kMarker)], 10u) << "markers seen at close range";
   EXPECT_EQ(r.odometry, "ukf");
   EXPECT_LE(r.rel_rms_close_m, 0.02) << "relative position error at docking range, markers";
+  // The summary's counters: the envelope is evaluated in every guidance step (every control
+  // period the DS did not hold), and no allocation zeroed the thrusts.
+  const auto periods = static_cast<std::uint64_t>(std::lround(r.sim_time_s / s.control_dt_s));
+  EXPECT_EQ(r.envelope.steps, periods - r.hold_no_ds_nav_steps - r.hold_track_lost_steps);
+  EXPECT_TRUE(std::isfinite(r.envelope.max_correction_mps2));
+  EXPECT_EQ(r.allocation_faults, 0);
 }
 
 TEST(Trial, TruthOdometryStaysAvailableAndLabelled) {

@@ -30,9 +30,9 @@ struct ChannelParams {
   double loss_probability = 0.0;   ///< [-] chance a message never arrives
 
   Status validate(const std::string& name) const {
-    if (!(latency_s >= 0.0 && latency_s <= 60.0)) return Status::invalid(name + ".latency_s must be in [0, 60], got " + std::to_string(latency_s));
+    if (!(latency_s >= 0.0 && latency_s <= 60.0)) return Status::invalid(name + ".latency_s must be in [0, 60], got " + formatNumber(latency_s));
     if (!(loss_probability >= 0.0 && loss_probability < 1.0))
-      return Status::invalid(name + ".loss_probability must be in [0, 1), got " + std::to_string(loss_probability));
+      return Status::invalid(name + ".loss_probability must be in [0, 1), got " + formatNumber(loss_probability));
     return Status::ok();
   }
 };

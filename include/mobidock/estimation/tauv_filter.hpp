@@ -229,8 +229,10 @@ class TauvFilter {
   FilterCounters counters_;
 };
 
-/// chi-square quantile (Wilson-Hilferty, with a rational normal quantile; about 1e-3
-/// relative for k >= 1, better for large k).
+/// chi-square quantile (Wilson-Hilferty, with a rational normal quantile). Against the
+/// NIST/SEMATECH table (test/core/rules_test.cpp): within 3.5 % in the upper tail used for
+/// gating (+3.1 % at k = 1, p = 0.999, better for larger k), worse in the lower tail (-6.8 %
+/// at k = 3, p = 0.05).
 double chiSquareQuantile(double probability, int dof);
 
 }  // namespace mobidock::estimation

@@ -19,12 +19,12 @@ struct AttitudeParams {
   double max_angular_acc = 0.5;      ///< [rad/s^2] norm limit
 
   Status validate() const {
-    if (!(kp >= 0.0 && std::isfinite(kp))) return Status::invalid("attitude.kp must be >= 0, got " + std::to_string(kp));
-    if (!(kd >= 0.0 && std::isfinite(kd))) return Status::invalid("attitude.kd must be >= 0, got " + std::to_string(kd));
+    if (!(kp >= 0.0 && std::isfinite(kp))) return Status::invalid("attitude.kp must be >= 0, got " + formatNumber(kp));
+    if (!(kd >= 0.0 && std::isfinite(kd))) return Status::invalid("attitude.kd must be >= 0, got " + formatNumber(kd));
     if (!(feedforward >= 0.0 && feedforward <= 2.0))
-      return Status::invalid("attitude.feedforward must be in [0, 2], got " + std::to_string(feedforward));
+      return Status::invalid("attitude.feedforward must be in [0, 2], got " + formatNumber(feedforward));
     if (!(max_angular_acc > 0.0 && std::isfinite(max_angular_acc)))
-      return Status::invalid("attitude.max_angular_acc must be > 0, got " + std::to_string(max_angular_acc));
+      return Status::invalid("attitude.max_angular_acc must be > 0, got " + formatNumber(max_angular_acc));
     return Status::ok();
   }
 };

@@ -31,9 +31,9 @@ struct DockingMetricParams {
 
   Status validate() const {
     if (!(attitude_length_m >= 0.0 && attitude_length_m <= 100.0))
-      return Status::invalid("metric.attitude_length_m must be in [0, 100], got " + std::to_string(attitude_length_m));
+      return Status::invalid("metric.attitude_length_m must be in [0, 100], got " + formatNumber(attitude_length_m));
     if (!(velocity_time_s >= 0.0 && velocity_time_s <= 100.0))
-      return Status::invalid("metric.velocity_time_s must be in [0, 100], got " + std::to_string(velocity_time_s));
+      return Status::invalid("metric.velocity_time_s must be in [0, 100], got " + formatNumber(velocity_time_s));
     return Status::ok();
   }
 
@@ -72,10 +72,10 @@ struct DockingCriterionParams {
   double hold_s = 2.0;
 
   Status validate() const {
-    if (!(max_distance_m > 0.0 && max_distance_m <= 10.0)) return Status::invalid("success.max_distance_m must be in (0, 10], got " + std::to_string(max_distance_m));
-    if (!(max_rel_speed_mps > 0.0 && max_rel_speed_mps <= 10.0)) return Status::invalid("success.max_rel_speed_mps must be in (0, 10], got " + std::to_string(max_rel_speed_mps));
-    if (!(max_attitude_rad > 0.0 && max_attitude_rad <= 3.15)) return Status::invalid("success.max_attitude_rad must be in (0, pi], got " + std::to_string(max_attitude_rad));
-    if (!(hold_s >= 0.0 && hold_s <= 600.0)) return Status::invalid("success.hold_s must be in [0, 600], got " + std::to_string(hold_s));
+    if (!(max_distance_m > 0.0 && max_distance_m <= 10.0)) return Status::invalid("success.max_distance_m must be in (0, 10], got " + formatNumber(max_distance_m));
+    if (!(max_rel_speed_mps > 0.0 && max_rel_speed_mps <= 10.0)) return Status::invalid("success.max_rel_speed_mps must be in (0, 10], got " + formatNumber(max_rel_speed_mps));
+    if (!(max_attitude_rad > 0.0 && max_attitude_rad <= 3.15)) return Status::invalid("success.max_attitude_rad must be in (0, pi], got " + formatNumber(max_attitude_rad));
+    if (!(hold_s >= 0.0 && hold_s <= 600.0)) return Status::invalid("success.hold_s must be in [0, 600], got " + formatNumber(hold_s));
     return Status::ok();
   }
 };
@@ -87,10 +87,12 @@ class DockingCriterion {
     return e.position_m <= p_.max_distance_m && e.rel_speed_mps <= p_.max_rel_speed_mps &&
            e.attitude_rad <= p_.max_attitude_rad;
   }
-  /// Advances the hold timer by dt_s; true once the errors stayed within for hold_s.
+  /// Advances the hold timer by dt_s; true once the errors stayed within for hold_s. A sample
+  /// outside the tolerances is never docked, also with hold_s = 0.
   bool update(const DockingError& e, double dt_s) noexcept {
-    held_s_ = within(e) ? held_s_ + dt_s : 0.0;
-    return held_s_ >= p_.hold_s;
+    const bool in = within(e);
+    held_s_ = in ? held_s_ + dt_s : 0.0;
+    return in && held_s_ >= p_.hold_s;
   }
   double heldFor() const { return held_s_; }
   void reset() { held_s_ = 0.0; }

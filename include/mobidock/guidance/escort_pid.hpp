@@ -40,7 +40,7 @@ struct EscortPidParams {
 
   Status validate() const {
     auto bad = [](const char* name, double v, const char* rule) {
-      return Status::invalid(std::string("pid.") + name + " must be " + rule + ", got " + std::to_string(v));
+      return Status::invalid(std::string("pid.") + name + " must be " + rule + ", got " + formatNumber(v));
     };
     if (!(navigation_constant >= 0.0 && navigation_constant <= 5.0)) return bad("navigation_constant", navigation_constant, "in [0, 5]");
     if (!(kp > 0.0 && kp <= 100.0)) return bad("kp", kp, "in (0, 100]");

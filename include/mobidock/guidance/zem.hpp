@@ -48,7 +48,7 @@ struct ZemParams {
 
   Status validate() const {
     auto bad = [](const char* name, double v, const char* rule) {
-      return Status::invalid(std::string("zem.") + name + " must be " + rule + ", got " + std::to_string(v));
+      return Status::invalid(std::string("zem.") + name + " must be " + rule + ", got " + formatNumber(v));
     };
     if (!(navigation_constant >= 1.0 && navigation_constant <= 6.0)) return bad("navigation_constant", navigation_constant, "in [1, 6]");
     if (!(closing_speed > 0.0 && closing_speed <= 5.0)) return bad("closing_speed", closing_speed, "in (0, 5] m/s");

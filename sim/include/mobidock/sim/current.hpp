@@ -19,7 +19,7 @@ struct CurrentField {
   Status validate() const {
     if (!mean.allFinite() || !amplitude.allFinite()) return Status::invalid("current: velocities must be finite");
     if ((mean.cwiseAbs() + amplitude.cwiseAbs()).maxCoeff() > 5.0) return Status::invalid("current: speeds over 5 m/s are not ocean currents");
-    if (!(period_s > 0.0 && std::isfinite(period_s))) return Status::invalid("current.period_s must be > 0, got " + std::to_string(period_s));
+    if (!(period_s > 0.0 && std::isfinite(period_s))) return Status::invalid("current.period_s must be > 0, got " + formatNumber(period_s));
     return Status::ok();
   }
   geo::Vec3 velocity(double t) const noexcept { return mean + amplitude * std::sin(2.0 * geo::kPi * t / period_s); }

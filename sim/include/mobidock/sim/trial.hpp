@@ -91,6 +91,9 @@ struct TrialResult {
   int guidance_faults = 0;         ///< steps whose status was not ok
   int hold_no_ds_nav_steps = 0;    ///< control periods with zero thrust: no or stale DS navigation fix
   int hold_track_lost_steps = 0;   ///< control periods braking: the filter had lost the TAUV
+  int allocation_saturated_steps = 0;  ///< control periods whose wrench the thrusters could not reach
+  int allocation_faults = 0;       ///< control periods with zero thrust: non-finite wrench or solve
+  guidance::EnvelopeCounters envelope;  ///< what the safety envelope did (guidance/safety_envelope.hpp)
   /// Odometry error (what the guidance saw against truth), RMS over control steps:
   double tauv_abs_rms_m = std::numeric_limits<double>::quiet_NaN();    ///< TAUV position, local frame
   double rel_rms_close_m = std::numeric_limits<double>::quiet_NaN();   ///< relative position, CGs < 6 m apart
@@ -133,6 +136,7 @@ class Trial {
   control::DsController<8> controller_;
   TauvAutopilot autopilot_;
   guidance::DockingCriterion criterion_;
+  guidance::DockingMetricParams metric_;  // the guidance file's, for every docking error
   Vec3 ds_interface_ = Vec3::Zero(), tauv_interface_ = Vec3::Zero(), dock_offset_ = Vec3::Zero();
   std::mt19937_64 profile_rng_;
   double tauv_speed_cmd_ = 0.0, next_speed_step_ = 0.0;
