@@ -27,10 +27,15 @@ target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMA
 gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)
 
 # Its own executable: it replaces malloc/free for the whole process to count C-level heap use.
-add_executable(mobidock_malloc_tests core/malloc_count_test.cpp)
-target_link_libraries(mobidock_malloc_tests PRIVATE mobidock::core GTest::gtest_main)
-target_compile_options(mobidock_malloc_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE} -fno-builtin-malloc -fno-builtin-free)
-gtest_discover_tests(mobidock_malloc_tests DISCOVERY_TIMEOUT 60)
+# Not under the sanitizers: AddressSanitizer replaces malloc itself, and memory from its
+# allocator would reach glibc's free through the counter. The Release suite
+# (launch_scripts/run_tests.sh) runs it.
+if(NOT MOBIDOCK_SANITIZE)
+  add_executable(mobidock_malloc_tests core/malloc_count_test.cpp)
+  target_link_libraries(mobidock_malloc_tests PRIVATE mobidock::core GTest::gtest_main)
+  target_compile_options(mobidock_malloc_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE} -fno-builtin-malloc -fno-builtin-free)
+  gtest_discover_tests(mobidock_malloc_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 if(MOBIDOCK_BUILD_SIM)
   add_subdirectory(sim)
