@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 
 namespace mobidock::config {
 
@@ -56,13 +57,23 @@ MapReader::MapReader(YAML::Node node, std::string path, std::shared_ptr<const st
     : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)), consumed_(std::move(consumed)) {}
 
 MapReader MapReader::fromString(const std::string& text, const std::string& source) {
-  YAML::Node root;
+  // Every document is parsed: a second one ("---") would otherwise be dropped unread.
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(text);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
                       std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
+  if (docs.size() > 1) {
+    const YAML::Node& second = docs[1];
+    std::string first_key;
+    if (second.IsMap() && second.begin() != second.end() && second.begin()->first.IsScalar())
+      first_key = ", first key '" + second.begin()->first.Scalar() + "'";
+    throw ConfigError(source + ": a second YAML document (after '---')" + first_key + lineOf(second) +
+                      ": a configuration file holds one document; merge it into the first or remove it");
+  }
+  const YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
   if (!root.IsMap()) throw ConfigError(source + ": the top level must be a mapping of keys to values");
   int nodes = 0;
   checkKeys(root, "", source, 0, nodes);
@@ -91,9 +102,26 @@ YAML::Node MapReader::scalar(const std::string& key) const {
   return n;
 }
 
+namespace {
+// A number or flag must be a plain scalar (yaml-cpp's tag "?") or carry one of the YAML core
+// tags of its type: a quoted "0.5" (tag "!") or `!!str 0.5` is a string, whatever it spells.
+bool plainOr(const YAML::Node& n, std::initializer_list<const char*> tags) {
+  const std::string& t = n.Tag();
+  if (t == "?") return true;
+  for (const char* ok : tags) {
+    if (t == ok) return true;
+  }
+  return false;
+}
+constexpr const char* kFloatTag = "tag:yaml.org,2002:float";
+constexpr const char* kIntTag = "tag:yaml.org,2002:int";
+constexpr const char* kBoolTag = "tag:yaml.org,2002:bool";
+}  // namespace
+
 void MapReader::read(const std::string& key, double& out) const {
   if (!has(key)) return;
   const YAML::Node n = scalar(key);
+  if (!plainOr(n, {kFloatTag, kIntTag})) fail(key, "expects a number, got the string '" + n.Scalar() + "' (write it unquoted)");
   double v = 0.0;
   if (!YAML::convert<double>::decode(n, v)) fail(key, "= '" + n.Scalar() + "': expected a number");
   if (!std::isfinite(v)) fail(key, "= '" + n.Scalar() + "': must be a finite number");
@@ -111,6 +139,7 @@ void MapReader::read(const std::string& key, double& out, const Range& range) co
 void MapReader::read(const std::string& key, int& out) const {
   if (!has(key)) return;
   const YAML::Node n = scalar(key);
+  if (!plainOr(n, {kIntTag})) fail(key, "expects an integer, got the string '" + n.Scalar() + "' (write it unquoted)");
   int v = 0;
   if (!YAML::convert<int>::decode(n, v)) fail(key, "= '" + n.Scalar() + "': expected an integer");
   out = v;
@@ -119,6 +148,7 @@ void MapReader::read(const std::string& key, int& out) const {
 void MapReader::read(const std::string& key, bool& out) const {
   if (!has(key)) return;
   const YAML::Node n = scalar(key);
+  if (!plainOr(n, {kBoolTag})) fail(key, "expects true or false, got the string '" + n.Scalar() + "' (write it unquoted)");
   bool v = false;
   if (!YAML::convert<bool>::decode(n, v)) fail(key, "= '" + n.Scalar() + "': expected true or false");
   out = v;

@@ -159,5 +159,69 @@ TEST(MapReader, ListWhereScalarExpected) {
   EXPECT_THROW(m.read("a", x), ConfigError);
 }
 
+// Issue 10, item 7: a second document after "---" was parsed and dropped unread.
+TEST(MapReader, SecondDocumentIsAnErrorNamingFileAndLine) {
+  try {
+    MapReader::fromString("name: q\n---\nname: second\n", "two.yaml");
+    FAIL() << "a second document was accepted";
+  } catch (const ConfigError& e) {
+    expectContains(e.what(), "two.yaml: a second YAML document");
+    expectContains(e.what(), "first key 'name' (line 3)");
+  }
+  EXPECT_THROW(MapReader::fromString("a: 1\n---\n", "empty_second.yaml"), ConfigError);
+  expectContains(errorOfText("brake_gain: 0.5\n---\nbrake_gain: 0.6\n"), "second YAML document");
+  // One document, with or without its "---" / "..." markers, is fine.
+  EXPECT_NO_THROW(MapReader::fromString("---\na: 1\n...\n", "marked.yaml"));
+}
+
+// Issue 10, item 7: yaml-cpp converts the string "0.5" to the number 0.5. A number, integer
+// or flag must be written plain (tag "?") or with its own core tag (!!float, !!int, !!bool).
+TEST(MapReader, QuotedOrStringTaggedNumbersAndFlagsAreRejectedNamingTheKey) {
+  const MapReader m = MapReader::fromString(
+      "d1: \"0.5\"\nd2: '0.5'\nd3: !!str 0.5\ni1: \"3\"\nb1: \"true\"\nb2: !!str false\n"
+      "ok_f: !!float 0.25\nok_i: !!int 7\nok_d: 2\nok_b: !!bool true\ns1: \"text\"\n",
+      "typed.yaml");
+  auto messageOf = [&m](auto read) -> std::string {
+    try {
+      read();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  double d = 0.0;
+  int i = 0;
+  bool b = false;
+  expectContains(messageOf([&] { m.read("d1", d); }), "key 'd1' expects a number, got the string '0.5'");
+  expectContains(messageOf([&] { m.read("d2", d); }), "key 'd2' expects a number, got the string '0.5'");
+  expectContains(messageOf([&] { m.read("d3", d); }), "key 'd3' expects a number, got the string '0.5'");
+  expectContains(messageOf([&] { m.read("i1", i); }), "key 'i1' expects an integer, got the string '3'");
+  expectContains(messageOf([&] { m.read("b1", b); }), "key 'b1' expects true or false, got the string 'true'");
+  expectContains(messageOf([&] { m.read("b2", b); }), "key 'b2' expects true or false, got the string 'false'");
+  m.read("ok_f", d);
+  EXPECT_EQ(d, 0.25);
+  m.read("ok_d", d);
+  EXPECT_EQ(d, 2.0);
+  m.read("ok_i", i);
+  EXPECT_EQ(i, 7);
+  m.read("ok_b", b);
+  EXPECT_TRUE(b);
+  std::string s;
+  m.read("s1", s);  // strings may be quoted
+  EXPECT_EQ(s, "text");
+  // In a guidance file, through the loaders.
+  expectContains(errorOfText("pid: {kp: \"0.5\"}\n"), "key 'pid.kp' expects a number, got the string '0.5'");
+  expectContains(errorOfText("mpc: {horizon: \"20\"}\n"), "key 'mpc.horizon' expects an integer");
+  expectContains(errorOfText("mpc: {split_axes: 'true'}\n"), "key 'mpc.split_axes' expects true or false");
+}
+
+// Issue 10, item 7: a number near 1e308 in a message takes 6 significant digits, not 300.
+TEST(GuidanceYaml, HugeValuesArePrintedShortNamingTheKey) {
+  const std::string e = errorOfText("attitude: {kp: 1.7e308}\n");
+  expectContains(e, "attitude.kp");
+  expectContains(e, "got 1.7e+308");
+  EXPECT_LT(e.size(), 200u) << e;
+}
+
 }  // namespace
 }  // namespace mobidock::config
