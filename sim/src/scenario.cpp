@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 namespace mobidock::sim {
 
@@ -48,6 +50,9 @@ constexpr Range kAbortDistance = Range::aboveLow(0.0, 20000.0, "m");
 // "" when it is, else why not.
 std::string unsafeNameReason(const std::string& name) {
   if (name.empty()) return "must not be empty";
+  auto space = [](char c) { return c == ' ' || c == '\t'; };
+  if (std::all_of(name.begin(), name.end(), space)) return "must not be only whitespace";
+  if (space(name.front()) || space(name.back())) return "must not start or end with whitespace";
   if (name.front() == '.') return "must not start with '.' (it names the output directory results/<name>/)";
   for (const char c : name) {
     if (c == '/' || c == '\\') return "must be a single path component, without '/' or '\\'";
@@ -57,6 +62,31 @@ std::string unsafeNameReason(const std::string& name) {
 }
 
 }  // namespace
+
+std::string resolveDataFile(const std::string& data_dir, const std::string& given, const std::string& fallback) {
+  const std::string& path = given.empty() ? fallback : given;
+  if (!path.empty() && path.front() == '/') return path;
+  return data_dir + "/" + path;
+}
+
+Status Scenario::checkFiles(const std::string& data_dir) const {
+  struct File {
+    const char* key;
+    const std::string& given;
+    const char* fallback;
+  };
+  for (const File& f : {File{"tauv.urdf", tauv.urdf, "urdf/tauv.urdf"}, File{"ds.urdf", ds.urdf, "urdf/ds.urdf"},
+                        File{"guidance.params", guidance_file, "config/guidance.yaml"}}) {
+    const std::string path = resolveDataFile(data_dir, f.given, f.fallback);
+    std::error_code ec;
+    const bool regular = std::filesystem::is_regular_file(path, ec);
+    if (!regular || !std::ifstream(path).is_open()) {
+      const std::string given = f.given.empty() ? std::string(" (default '") + f.fallback + "')" : " = '" + f.given + "'";
+      return Status::invalid(std::string(f.key) + given + ": cannot open " + path + (regular ? "" : " (no such file)"));
+    }
+  }
+  return Status::ok();
+}
 
 double Scenario::historyMargin() const { return std::max(1.0, 2.0 * control_dt_s); }
 

@@ -162,5 +162,68 @@ TEST(Scenario, MissingFileIsReported) {
   EXPECT_THROW(loadScenario("/nonexistent/x.yaml"), config::ConfigError);
 }
 
+// Issue 10, item 7: a second document was dropped unread.
+TEST(Scenario, SecondDocumentIsAnErrorNamingFileAndLine) {
+  const std::string e = errorOf("name: q\n---\nname: second\n");
+  expectContains(e, "edited.yaml: a second YAML document");
+  expectContains(e, "(line 3)");
+}
+
+// Issue 10, item 7: a quoted number was read as the number.
+TEST(Scenario, QuotedNumbersAndFlagsAreRejectedNamingTheKey) {
+  expectContains(errorOf("name: q\ntauv: {speed_mps: \"0.5\"}\n"), "key 'tauv.speed_mps' expects a number, got the string '0.5'");
+  expectContains(errorOf("name: q\ntauv: {speed_mps: !!str 0.5}\n"), "key 'tauv.speed_mps' expects a number, got the string '0.5'");
+  expectContains(errorOf("name: q\nfilter: {log_capacity: '256'}\n"), "key 'filter.log_capacity' expects an integer");
+  expectContains(errorOf("name: q\nsensors: {sv_usbl: {enabled: \"true\"}}\n"), "key 'sensors.sv_usbl.enabled' expects true or false");
+  // Strings may still be quoted, numbers tagged with their own type.
+  const Scenario s = parseScenario("name: \"q\"\nodometry: 'truth'\ntauv: {speed_mps: !!float 0.5}\n", "ok.yaml");
+  EXPECT_EQ(s.name, "q");
+  EXPECT_EQ(s.tauv.speed_mps, 0.5);
+}
+
+// Issue 10, item 7: a blank name, or one padded with spaces, names a results/ directory
+// nobody can type.
+TEST(Scenario, BlankOrPaddedNameIsRejected) {
+  expectContains(errorOf("name: \" \"\n"), "key 'name' must not be only whitespace");
+  expectContains(errorOf("name: \" q\"\n"), "key 'name' must not start or end with whitespace");
+  expectContains(errorOf("name: \"q \"\n"), "key 'name' must not start or end with whitespace");
+  EXPECT_EQ(parseScenario("name: a b\n", "ok.yaml").name, "a b");
+}
+
+// Issue 10, item 7: a missing vehicle file was reported at trial time without its key.
+TEST(Scenario, CheckFilesNamesTheKeyAndTheResolvedPath) {
+  const std::string data = MOBIDOCK_SOURCE_DIR;
+  EXPECT_TRUE(parseScenario("name: q\n", "ok.yaml").checkFiles(data)) << "the shipped defaults exist";
+  Status st = parseScenario("name: q\ntauv: {urdf: urdf/missing.urdf}\n", "e.yaml").checkFiles(data);
+  ASSERT_FALSE(st);
+  expectContains(st.message(), "tauv.urdf = 'urdf/missing.urdf': cannot open " + data + "/urdf/missing.urdf");
+  st = parseScenario("name: q\nds: {urdf: /nonexistent/ds.urdf}\n", "e.yaml").checkFiles(data);
+  ASSERT_FALSE(st);
+  expectContains(st.message(), "ds.urdf = '/nonexistent/ds.urdf': cannot open /nonexistent/ds.urdf");
+  st = parseScenario("name: q\nguidance: {params: config}\n", "e.yaml").checkFiles(data);  // a directory
+  ASSERT_FALSE(st);
+  expectContains(st.message(), "guidance.params = 'config': cannot open " + data + "/config");
+  st = parseScenario("name: q\n", "e.yaml").checkFiles("/nonexistent");
+  ASSERT_FALSE(st);
+  expectContains(st.message(), "tauv.urdf (default 'urdf/tauv.urdf'): cannot open /nonexistent/urdf/tauv.urdf");
+}
+
+// Issue 10, item 7: messages print numbers near 1e308 in 6 significant digits, not 300.
+TEST(Scenario, HugeValuesArePrintedShortNamingTheKey) {
+  for (const std::string& yaml : {std::string("name: q\nduration_s: 1.5e308\n"), std::string("name: q\nsensors: {usbl: {rate_hz: 1.5e308}}\n"),
+                                  std::string("name: q\ncurrent: {period_s: -1.5e308}\n")}) {
+    const std::string e = errorOf(yaml);
+    expectContains(e, "e+308");
+    EXPECT_LT(e.size(), 200u) << e;
+  }
+  expectContains(errorOf("name: q\nsensors: {usbl: {rate_hz: 1.5e308}}\n"), "sensors.usbl.rate_hz");
+  CurrentField c;
+  c.period_s = -1.5e308;  // the field's own check, as a program that fills it directly meets it
+  const Status st = c.validate();
+  ASSERT_FALSE(st);
+  expectContains(st.message(), "current.period_s must be > 0, got -1.5e+308");
+  EXPECT_LT(st.message().size(), 100u) << st.message();
+}
+
 }  // namespace
 }  // namespace mobidock::sim

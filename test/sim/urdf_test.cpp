@@ -92,6 +92,14 @@ TEST(Urdf, ValuesOutsideTheirPhysicalRangeNameTheAttribute) {
   EXPECT_NE(e.find("i='1e300' must be in [0, 5]"), std::string::npos) << e;
 }
 
+// Issue 10, item 7: a value near 1e308 is reported as written, with the range in 6
+// significant digits, never 300 digits.
+TEST(Urdf, HugeValuesArePrintedShortNamingTheAttribute) {
+  const std::string e = errorOf(replaced(slurp(kUrdf + "ds.urdf"), "<mass value=\"300\"/>", "<mass value=\"1.5e308\"/>"));
+  EXPECT_NE(e.find("value='1.5e308' must be in (0, 100000] kg"), std::string::npos) << e;
+  EXPECT_LT(e.size(), 200u) << e;
+}
+
 // Every numeric attribute of both shipped URDFs, one at a time: its first number replaced by
 // NaN, +1e308 or -1e308 gives an error naming that attribute (every range is bounded on both
 // sides). Covers what urdfdom parses for us (inertial, geometry, joint origins) and the

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
+#include "mobidock/config/range.hpp"
 #include "mobidock/geo/frames.hpp"
 #include "mobidock/status.hpp"
 
@@ -19,7 +20,7 @@ struct CurrentField {
   Status validate() const {
     if (!mean.allFinite() || !amplitude.allFinite()) return Status::invalid("current: velocities must be finite");
     if ((mean.cwiseAbs() + amplitude.cwiseAbs()).maxCoeff() > 5.0) return Status::invalid("current: speeds over 5 m/s are not ocean currents");
-    if (!(period_s > 0.0 && std::isfinite(period_s))) return Status::invalid("current.period_s must be > 0, got " + std::to_string(period_s));
+    if (!(period_s > 0.0 && std::isfinite(period_s))) return Status::invalid("current.period_s must be > 0, got " + config::formatNumber(period_s));
     return Status::ok();
   }
   geo::Vec3 velocity(double t) const noexcept { return mean + amplitude * std::sin(2.0 * geo::kPi * t / period_s); }

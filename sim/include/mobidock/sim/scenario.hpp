@@ -72,7 +72,15 @@ struct Scenario {
   /// [s] filter.history_s must exceed the largest fused sensor latency by this much:
   /// max(1 s, 2 control periods).
   double historyMargin() const;
+  /// The vehicle and guidance files this scenario names (tauv.urdf, ds.urdf,
+  /// guidance.params; their defaults when absent), resolved as the trial resolves them: an
+  /// absolute path as given, a relative one under `data_dir`. Ok if each can be opened;
+  /// otherwise the message names the key and the resolved path. Set-up code (file access).
+  Status checkFiles(const std::string& data_dir) const;
 };
+
+/// `given` (or `fallback` when empty) as a path: absolute as is, relative under `data_dir`.
+std::string resolveDataFile(const std::string& data_dir, const std::string& given, const std::string& fallback);
 
 /// @throws config::ConfigError naming the key.
 Scenario loadScenario(const std::string& file);
