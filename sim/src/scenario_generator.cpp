@@ -20,6 +20,8 @@ const char* toString(InvalidClass c) {
     case InvalidClass::kInconsistent: return "inconsistent";
     case InvalidClass::kBadEnum: return "bad_enum";
     case InvalidClass::kMissing: return "missing";
+    case InvalidClass::kQuotedNumber: return "quoted_number";
+    case InvalidClass::kSecondDocument: return "second_document";
   }
   return "unknown";
 }
@@ -59,7 +61,7 @@ struct KeySpec {
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"name", Kind::kText, {"\"\""}},
+      {"name", Kind::kText, {"\"\"", "\" \"", "\" q\"", "\"q \""}},
       {"duration_s", Kind::kNumber, {"0", "-1", "86401", "1e300"}},
       {"origin", Kind::kMap, {}},
       {"origin.latitude_deg", Kind::kNumber, {"90.5", "-91"}},
@@ -161,8 +163,8 @@ const std::vector<KeySpec>& schema() {
   return s;
 }
 
-// Wrong types: for each kind, literals of other types. A quoted number is not among them:
-// yaml-cpp reads '"0.5"' as the number 0.5, and that leniency is a documented choice here.
+// Wrong types: for each kind, literals of other types. (A number or flag written as a string,
+// "0.5" or !!str 0.5, is its own class, kQuotedNumber: yaml-cpp would convert it.)
 std::vector<const char*> wrongTypes(Kind k) {
   switch (k) {
     case Kind::kNumber: return {"fast", "[1, 2]", "{a: 1}", "true", "0.5 m/s"};
@@ -226,6 +228,24 @@ Node& ensureMap(Node& root, const std::string& path) {
     from = dot + 1;
   }
   return *n;
+}
+
+// The literal at `path` in `root` ("" if absent).
+std::string literalAt(const Node& root, const std::string& path) {
+  const Node* n = &root;
+  std::size_t from = 0;
+  while (n != nullptr) {
+    const std::size_t dot = path.find('.', from);
+    const std::string part = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    const Node* next = nullptr;
+    for (const Node& c : n->children) {
+      if (c.key == part) next = &c;
+    }
+    n = next;
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  return n != nullptr && !n->map ? n->scalar : "";
 }
 
 void setPath(Node& root, const std::string& path, const std::string& literal) {
@@ -491,6 +511,7 @@ InvalidCase make(Node base, InvalidClass cls, const std::string& key, const std:
     case InvalidClass::kNonFinite:
     case InvalidClass::kWrongType:
     case InvalidClass::kBadEnum:
+    case InvalidClass::kQuotedNumber:
       setPath(base, key, value);  // replaces a map with the literal too
       break;
     case InvalidClass::kUnknownKey:
@@ -511,6 +532,10 @@ InvalidCase make(Node base, InvalidClass cls, const std::string& key, const std:
       break;
     }
     case InvalidClass::kInconsistent: break;  // built by inconsistent() below
+    case InvalidClass::kSecondDocument:
+      // The valid scenario, then a second document setting the (top-level) key again.
+      c.yaml = emit(base) + "---\n" + key + ": " + value + "\n";
+      return c;
   }
   c.yaml = emit(base);
   return c;
@@ -564,6 +589,16 @@ std::vector<InvalidCase> casesFor(const Node& full, const KeySpec& k, Draw& d) {
     for (const char* v : nonFinite()) out.push_back(make(full, InvalidClass::kNonFinite, k.path, v));
   }
   for (const char* v : wrongTypes(k.kind)) out.push_back(make(full, InvalidClass::kWrongType, k.path, v));
+  if (k.kind == Kind::kNumber || k.kind == Kind::kBool) {
+    // The base's own (valid) value, as a string: only the quoting is wrong.
+    const std::string lit = literalAt(full, k.path);
+    if (lit.empty()) throw std::logic_error("scenario_generator: full tree lacks " + std::string(k.path));
+    out.push_back(make(full, InvalidClass::kQuotedNumber, k.path, "\"" + lit + "\""));
+    out.push_back(make(full, InvalidClass::kQuotedNumber, k.path, "!!str " + lit));
+  }
+  if (!is_map && std::string(k.path).find('.') == std::string::npos) {
+    out.push_back(make(full, InvalidClass::kSecondDocument, k.path, literalAt(full, k.path)));
+  }
   out.push_back(make(full, InvalidClass::kDuplicateKey, k.path, ""));
   if (is_map) {
     const std::string t = std::string(k.path) + "." + typo(d, k.path);

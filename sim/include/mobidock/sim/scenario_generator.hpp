@@ -40,9 +40,11 @@ enum class InvalidClass {
   kInconsistent,   ///< in range on its own, impossible together with another key
   kBadEnum,        ///< a word that is not one of the key's choices
   kMissing,        ///< a required key left out
+  kQuotedNumber,   ///< a valid number or flag written as a string: "0.5", !!str 0.5
+  kSecondDocument, ///< a second YAML document ("---") after the valid one; `key` is its key
 };
 const char* toString(InvalidClass c);
-constexpr int kInvalidClasses = 8;
+constexpr int kInvalidClasses = 10;
 
 /// A generated invalid case: the text, what it broke, and the key path the loader's error
 /// must name (for kUnknownKey, the unknown key's own path).
