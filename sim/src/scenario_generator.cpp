@@ -20,6 +20,8 @@ const char* toString(InvalidClass c) {
     case InvalidClass::kInconsistent: return "inconsistent";
     case InvalidClass::kBadEnum: return "bad_enum";
     case InvalidClass::kMissing: return "missing";
+    case InvalidClass::kQuotedNumber: return "quoted_number";
+    case InvalidClass::kSecondDocument: return "second_document";
   }
   return "unknown";
 }
@@ -59,7 +61,7 @@ struct KeySpec {
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"name", Kind::kText, {"\"\""}},
+      {"name", Kind::kText, {"\"\"", "\" \"", "\" q\"", "\"q \""}},
       {"duration_s", Kind::kNumber, {"0", "-1", "86401", "1e300"}},
       {"origin", Kind::kMap, {}},
       {"origin.latitude_deg", Kind::kNumber, {"90.5", "-91"}},
@@ -173,8 +175,8 @@ const std::vector<KeySpec>& schema() {
   return s;
 }
 
-// Wrong types: for each kind, literals of other types. A quoted number is not among them:
-// yaml-cpp reads '"0.5"' as the number 0.5, and that leniency is a documented choice here.
+// Wrong types: for each kind, literals of other types. (A number or flag written as a string,
+// "0.5" or !!str 0.5, is its own class, kQuotedNumber: yaml-cpp would convert it.)
 std::vector<const char*> wrongTypes(Kind k) {
   switch (k) {
     case Kind::kNumber: return {"fast", "[1, 2]", "{a: 1}", "true", "0.5 m/s"};
@@ -238,6 +240,24 @@ Node& ensureMap(Node& root, const std::string& path) {
     from = dot + 1;
   }
   return *n;
+}
+
+// The literal at `path` in `root` ("" if absent).
+std::string literalAt(const Node& root, const std::string& path) {
+  const Node* n = &root;
+  std::size_t from = 0;
+  while (n != nullptr) {
+    const std::size_t dot = path.find('.', from);
+    const std::string part = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    const Node* next = nullptr;
+    for (const Node& c : n->children) {
+      if (c.key == part) next = &c;
+    }
+    n = next;
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  return n != nullptr && !n->map ? n->scalar : "";
 }
 
 void setPath(Node& root, const std::string& path, const std::string& literal) {
@@ -440,6 +460,17 @@ Node validTree(std::uint64_t seed, const ValidScenarioBox& box, const std::strin
     tune("filter.plan_speed_sigma_mps", 0.05, 0.5, 0.01);
     tune("filter.plan_depth_sigma_m", 0.2, 3.0, 0.1);
   }
+  // The filter's bounds and recovery settings: in the invalid base only, at their defaults
+  // (no draw, so the valid scenarios of a seed stay what they were).
+  if (full) {
+    for (const auto& [path, value] : {std::pair<const char*, const char*>{"filter.max_predict_step_s", "0.1"}, {"filter.max_gap_s", "10"},
+                                      {"filter.future_tolerance_s", "0.5"}, {"filter.log_capacity", "1024"},
+                                      {"filter.coast_after_s", "5"}, {"filter.lost_after_s", "30"}, {"filter.recovery_after_s", "6"},
+                                      {"filter.recovery_min_gated", "3"}, {"filter.recovery_speed_sigma_mps", "1.5"},
+                                      {"filter.plan_max_gated", "3"}, {"filter.marker_recovery_after_s", "1"},
+                                      {"filter.marker_recovery_min_gated", "10"}})
+      setPath(root, path, value);
+  }
 
   setPath(root, "guidance.close_range", d.chance(0.5) ? "pid" : "mpc");
   if (maybe(0.2)) setPath(root, "guidance.params", "config/guidance.yaml");
@@ -503,6 +534,7 @@ InvalidCase make(Node base, InvalidClass cls, const std::string& key, const std:
     case InvalidClass::kNonFinite:
     case InvalidClass::kWrongType:
     case InvalidClass::kBadEnum:
+    case InvalidClass::kQuotedNumber:
       setPath(base, key, value);  // replaces a map with the literal too
       break;
     case InvalidClass::kUnknownKey:
@@ -523,6 +555,10 @@ InvalidCase make(Node base, InvalidClass cls, const std::string& key, const std:
       break;
     }
     case InvalidClass::kInconsistent: break;  // built by inconsistent() below
+    case InvalidClass::kSecondDocument:
+      // The valid scenario, then a second document setting the (top-level) key again.
+      c.yaml = emit(base) + "---\n" + key + ": " + value + "\n";
+      return c;
   }
   c.yaml = emit(base);
   return c;
@@ -576,6 +612,16 @@ std::vector<InvalidCase> casesFor(const Node& full, const KeySpec& k, Draw& d) {
     for (const char* v : nonFinite()) out.push_back(make(full, InvalidClass::kNonFinite, k.path, v));
   }
   for (const char* v : wrongTypes(k.kind)) out.push_back(make(full, InvalidClass::kWrongType, k.path, v));
+  if (k.kind == Kind::kNumber || k.kind == Kind::kBool) {
+    // The base's own (valid) value, as a string: only the quoting is wrong.
+    const std::string lit = literalAt(full, k.path);
+    if (lit.empty()) throw std::logic_error("scenario_generator: full tree lacks " + std::string(k.path));
+    out.push_back(make(full, InvalidClass::kQuotedNumber, k.path, "\"" + lit + "\""));
+    out.push_back(make(full, InvalidClass::kQuotedNumber, k.path, "!!str " + lit));
+  }
+  if (!is_map && std::string(k.path).find('.') == std::string::npos) {
+    out.push_back(make(full, InvalidClass::kSecondDocument, k.path, literalAt(full, k.path)));
+  }
   out.push_back(make(full, InvalidClass::kDuplicateKey, k.path, ""));
   if (is_map) {
     const std::string t = std::string(k.path) + "." + typo(d, k.path);

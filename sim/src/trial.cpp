@@ -85,6 +85,7 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   if (options.close_range) scenario_.close_range = *options.close_range;
   if (options.odometry) scenario_.odometry = *options.odometry;
   const std::string data = options.data_dir.empty() ? defaultDataDir() : options.data_dir;
+  if (Status s = scenario_.checkFiles(data); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
   ds_desc_ = loadVehicleUrdf(resolve(data, scenario_.ds.urdf, "urdf/ds.urdf"));
   tauv_desc_ = loadVehicleUrdf(resolve(data, scenario_.tauv.urdf, "urdf/tauv.urdf"));
   if (ds_desc_.thrusters.size() != 8) throw std::invalid_argument(ds_desc_.source + ": the DS needs exactly 8 thrusters");

@@ -34,14 +34,8 @@ struct Range {
   std::string str() const;
 };
 
-/// A number as a reader wants it: 6 significant digits ("1e-300", "-0.5", "1.79769e+308"),
-/// never the 300 digits std::to_string gives near 1e308.
-inline std::string formatNumber(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+/// Numbers in messages: 6 significant digits (status.hpp), the same for the core and the edge.
+using mobidock::formatNumber;
 
 inline std::string Range::str() const {
   std::string s = std::string(lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) + (hi_open ? ")" : "]");
