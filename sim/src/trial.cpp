@@ -67,11 +67,6 @@ std::string defaultDataDir() {
 
 namespace {
 
-std::string resolve(const std::string& data_dir, const std::string& given, const std::string& fallback) {
-  const std::string& path = given.empty() ? fallback : given;
-  if (!path.empty() && path.front() == '/') return path;
-  return data_dir + "/" + path;
-}
 
 geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pose>& f, const char* name) {
   if (!f) throw std::invalid_argument(v.source + ": needs a '" + name + "' link");
@@ -86,15 +81,15 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   if (options.odometry) scenario_.odometry = *options.odometry;
   const std::string data = options.data_dir.empty() ? defaultDataDir() : options.data_dir;
   if (Status s = scenario_.checkFiles(data); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
-  ds_desc_ = loadVehicleUrdf(resolve(data, scenario_.ds.urdf, "urdf/ds.urdf"));
-  tauv_desc_ = loadVehicleUrdf(resolve(data, scenario_.tauv.urdf, "urdf/tauv.urdf"));
+  ds_desc_ = loadVehicleUrdf(resolveDataFile(data, scenario_.ds.urdf, "urdf/ds.urdf"));
+  tauv_desc_ = loadVehicleUrdf(resolveDataFile(data, scenario_.tauv.urdf, "urdf/tauv.urdf"));
   if (ds_desc_.thrusters.size() != 8) throw std::invalid_argument(ds_desc_.source + ": the DS needs exactly 8 thrusters");
   ds_interface_ = requireFrame(ds_desc_, ds_desc_.docking_interface, "docking_interface");
   tauv_interface_ = requireFrame(tauv_desc_, tauv_desc_.docking_interface, "docking_interface");
   dock_offset_ = tauv_interface_ - ds_interface_;
 
   const guidance::GuidanceParams gp =
-      config::loadGuidanceFile(resolve(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_, scenario_.close_range);
+      config::loadGuidanceFile(resolveDataFile(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_, scenario_.close_range);
   if (Status s = guidance_.configure(gp); !s) throw std::invalid_argument("guidance: " + s.message());
 
   std::array<control::ThrusterAllocator<8>::Thruster, 8> thr;

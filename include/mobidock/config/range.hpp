@@ -8,7 +8,6 @@
 #include "mobidock/status.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 namespace mobidock::config {
