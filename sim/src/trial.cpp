@@ -67,7 +67,6 @@ std::string defaultDataDir() {
 
 namespace {
 
-
 geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pose>& f, const char* name) {
   if (!f) throw std::invalid_argument(v.source + ": needs a '" + name + "' link");
   return f->position;
