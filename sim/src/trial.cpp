@@ -67,6 +67,8 @@ std::string defaultDataDir() {
 
 namespace {
 
+constexpr int kMaxLogCapacity = 16384;  // TauvFilterParams::validate's bound
+
 geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pose>& f, const char* name) {
   if (!f) throw std::invalid_argument(v.source + ": needs a '" + name + "' link");
   return f->position;
@@ -146,6 +148,18 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
                                   ".latency_s (" + formatNumber(latency) + " s), or every such fix is dropped as too_old");
     }
   }
+  // The replay log and the snapshots must cover history_s: one snapshot per control period and
+  // per fused fix, one log entry per fix. With fewer, late fixes find no snapshot (too_old) or
+  // push fused ones out of the replay. The trial raises log_capacity to that (with a quarter
+  // to spare), as it sizes the DS pose history from the DS navigation rate.
+  const double per_s = 1.0 / scenario_.control_dt_s + sp.usbl.rate_hz + sp.telemetry.rate_hz + sp.marker.rate_hz +
+                       (sp.sv_usbl.enabled ? sp.sv_usbl.rate_hz : 0.0) + fp.plan_rate_hz;
+  const double needed = std::ceil(1.25 * fp.history_s * per_s);
+  if (needed > kMaxLogCapacity) {
+    throw std::invalid_argument(scenario_.source + ": filter.history_s x (control rate + fix rates) needs " + formatNumber(needed) +
+                                " replay entries, more than " + std::to_string(kMaxLogCapacity) + ": shorten filter.history_s or lower the rates");
+  }
+  fp.log_capacity = std::max(fp.log_capacity, static_cast<int>(needed));
   if (Status s = filter_.configure(fp, *ltp_); !s) throw std::invalid_argument(scenario_.source + ": " + s.message());
   sensors_->sample(0.0, ds_->kinematics(), tauv_->kinematics(), *bus_);  // first fixes at t = 0
 

@@ -170,7 +170,7 @@ Status TauvFilterParams::validate() const {
                            formatNumber(std::max(max_gap_s, history_s) / max_predict_step_s));
   if (!plan.start.allFinite() || !std::isfinite(plan.yaw_rad) || !(plan.speed_mps >= 0.0 && plan.speed_mps <= 100.0) ||
       !(std::abs(plan.t0_s) <= kMaxTimeS))
-    return Status::invalid("filter.plan must be finite (speed in [0, 100] m/s, |t0_s| <= 1e9 s)");
+    return Status::invalid("filter.plan must be finite (speed in [0, 100] m/s, |t0_s| <= 1e10 s)");
   return Status::ok();
 }
 
@@ -280,7 +280,10 @@ bool finiteMeasurement(const Measurement& m) {
          std::isfinite(m.geodetic.latitude_deg) && std::isfinite(m.geodetic.longitude_deg) && std::isfinite(m.geodetic.altitude_m) &&
          std::isfinite(m.range_m) && std::isfinite(m.azimuth_rad) && std::isfinite(m.elevation_rad) &&
          std::isfinite(m.position_sigma_m) && std::isfinite(m.angle_sigma_rad) && std::isfinite(m.velocity_sigma_mps) &&
-         m.position_sigma_m >= 0.0 && m.angle_sigma_rad >= 0.0 && m.velocity_sigma_mps >= 0.0;
+         m.position_sigma_m >= 0.0 && m.angle_sigma_rad >= 0.0 && m.velocity_sigma_mps >= 0.0 &&
+         // An orientation must be a rotation: a zeroed quaternion (an unset field) would
+         // re-initialise the state to a zero quaternion, finite and meaningless.
+         std::abs(m.pose.orientation.norm() - 1.0) <= 1e-3;
 }
 }  // namespace
 

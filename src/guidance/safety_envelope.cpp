@@ -89,8 +89,9 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
                                    const Vec3& a_q, double max_acc) noexcept {
   EnvelopeResult out;
   out.linear_acc = a_cmd;
-  const double d = r_m.norm();
-  const double s = w_mps.norm();
+  // stableNorm: a finite speed of 1e200 m/s must not overflow into an inf (and then NaN) limit.
+  const double d = r_m.stableNorm();
+  const double s = w_mps.stableNorm();
   out.distance_m = d;
   out.relative_speed_mps = s;
   out.closing_limit_mps = p.closing.limit(d);
@@ -119,25 +120,22 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
   Vec3 a = projectOnBoth(a_cmd, hc, hr);
   out.status = EnvelopeStatus::kLimited;
   if (a.norm() > max_acc) {
-    // Keep the part along the active normals (the braking), shorten the part across them.
-    Vec3 e1 = Vec3::Zero(), e2 = Vec3::Zero();
-    const bool c_on = hc.active && std::abs(hc.n.dot(a) - hc.b) < 1e-9 * (1.0 + std::abs(hc.b));
-    const bool r_on = hr.active && std::abs(hr.n.dot(a) - hr.b) < 1e-9 * (1.0 + std::abs(hr.b));
-    if (c_on) e1 = hc.n;
-    if (r_on) {
-      const Vec3 t = c_on ? Vec3(hr.n - hr.n.dot(e1) * e1) : hr.n;
-      if (t.norm() > 1e-6) (c_on ? e2 : e1) = t.normalized();
-    }
-    const Vec3 along = a.dot(e1) * e1 + a.dot(e2) * e2;
-    const Vec3 across = a - along;
-    const double n_along = along.norm();
-    if (n_along >= max_acc) {
-      a = along * (max_acc / n_along);
+    // The smallest command that keeps both limits is a_min (the projection of 0). If it fits
+    // the acceleration bound, the segment from a_min to a lies in both half-spaces (convex),
+    // so the point where it leaves the ball keeps both limits: with one limit active this
+    // keeps the braking and shortens the sideways part. If a_min does not fit, braking is
+    // all there is, clipped to the bound.
+    const Vec3 a_min = projectOnBoth(Vec3::Zero(), hc, hr);
+    const double n_min = a_min.stableNorm();
+    if (n_min >= max_acc) {
+      a = n_min > 0.0 ? Vec3(a_min * (max_acc / n_min)) : a_min;
       out.status = EnvelopeStatus::kSaturated;
     } else {
-      const double room = std::sqrt(max_acc * max_acc - n_along * n_along);
-      const double n_across = across.norm();
-      a = along + (n_across > room ? Vec3(across * (room / n_across)) : across);
+      // |a_min + t (a - a_min)| = max_acc for the t in (0, 1): the positive root.
+      const Vec3 dv = a - a_min;
+      const double qa = dv.squaredNorm(), qb = 2.0 * a_min.dot(dv), qc = n_min * n_min - max_acc * max_acc;
+      const double t = qa > 0.0 ? std::clamp((-qb + std::sqrt(std::max(0.0, qb * qb - 4.0 * qa * qc))) / (2.0 * qa), 0.0, 1.0) : 0.0;
+      a = a_min + t * dv;
     }
   }
   out.linear_acc = a;

@@ -108,6 +108,37 @@ TEST(SafetyEnvelope, TheAccelerationLimitShortensTheSidewaysPartFirst) {
   expectVecNear(r.linear_acc, Vec3(-0.25, std::sqrt(0.09 - 0.0625), 0), 1e-12);
 }
 
+// A review found that shortening the sideways part of the projected command could break the
+// limit that was not active, though a command within max_acc kept both. At 2 m with
+// w = (0.7, 0.3, 0): closing c = 0.7, |w| = sqrt(0.58); by hand
+//   closing:  a_x        <= (0.45 - 0.7) - 0.2 * 0.7         = -0.39
+//   relative: w/|w| . a  <= (0.35 - sqrt(0.58)) - 0.2 * 0.7  = -0.551577
+// and (w/|w|) * 0.5516 (norm 0.5516 < 0.6) keeps both, so a command within 0.6 exists.
+TEST(SafetyEnvelope, TheAccelerationLimitKeepsTheLimitThatWasNotActive) {
+  const SafetyEnvelopeParams p;
+  const Vec3 w(0.7, 0.3, 0);
+  const Vec3 wn = w / std::sqrt(0.58);
+  const double b_closing = (0.45 - 0.7) - 0.2 * 0.7, b_relative = (0.35 - std::sqrt(0.58)) - 0.2 * 0.7;
+  const EnvelopeResult r = applySafetyEnvelope(p, Vec3(0, -0.5, 0), Vec3(2, 0, 0), w, kZero, 0.6);
+  EXPECT_EQ(r.status, EnvelopeStatus::kLimited);
+  EXPECT_LE(r.linear_acc.norm(), 0.6 + 1e-12);
+  EXPECT_LE(r.linear_acc.x(), b_closing + 1e-9);
+  EXPECT_LE(wn.dot(r.linear_acc), b_relative + 1e-9) << r.linear_acc.transpose();
+  // Where even the smallest braking exceeds the bound, it is clipped and says so.
+  const EnvelopeResult s = applySafetyEnvelope(p, Vec3(0, -0.5, 0), Vec3(2, 0, 0), w, kZero, 0.5);
+  EXPECT_EQ(s.status, EnvelopeStatus::kSaturated);
+  EXPECT_NEAR(s.linear_acc.norm(), 0.5, 1e-12);
+}
+
+TEST(SafetyEnvelope, AHugeFiniteSpeedBrakesAtTheBoundInsteadOfGivingNaN) {
+  const SafetyEnvelopeParams p;
+  const EnvelopeResult r = applySafetyEnvelope(p, kZero, Vec3(2, 0, 0), Vec3(1e200, 1e200, 0), kZero, 0.3);
+  ASSERT_TRUE(r.linear_acc.allFinite()) << r.linear_acc.transpose();
+  EXPECT_EQ(r.status, EnvelopeStatus::kSaturated);
+  EXPECT_NEAR(r.linear_acc.norm(), 0.3, 1e-12);
+  EXPECT_LT(r.linear_acc.dot(Vec3(1, 1, 0)), 0.0) << "brakes against the motion";
+}
+
 TEST(SafetyEnvelope, LimitsAreOnTheMotionRelativeToTheDockingPoint) {
   const SafetyEnvelopeParams p;
   // The docking point accelerates at (0.1, 0.05, 0): the bound on a_x moves by 0.1.

@@ -610,6 +610,23 @@ TEST(TauvFilterRecovery, PlanSpeedIsThroughTheWaterWhenTheCurrentIsGiven) {
 // Item 2: a prediction over a gap beyond max_gap_s is not integrated (it took 3.3 s at 1e5 s
 // and never returned at 1e9): the filter jumps, resets its covariance and reports the track
 // lost; times beyond kMaxTimeS are rejected.
+// A review found that a telemetry packet with a zeroed orientation (an unset field) arriving
+// before the first fused fix re-initialised the state to a zero quaternion: finite, so no NaN
+// guard fired, and attitude could never be recovered. Such a fix is refused, the state kept.
+TEST(TauvFilterBounds, AnOrientationThatIsNotARotationIsRefused) {
+  Scene s;
+  s.runTo(0.0, 1.0);
+  for (const MeasurementKind kind : {MeasurementKind::kTelemetry, MeasurementKind::kMarker, MeasurementKind::kDsNavigation}) {
+    Measurement m = s.usbl(1.0);
+    m.kind = kind;
+    m.pose.orientation = geo::Quat(0, 0, 0, 0);
+    EXPECT_EQ(s.f.fuse(m, 1.0), FuseStatus::kNonFinite) << toString(kind);
+    m.pose.orientation = geo::Quat(1.01, 0, 0, 0);
+    EXPECT_EQ(s.f.fuse(m, 1.0), FuseStatus::kNonFinite) << toString(kind);
+  }
+  EXPECT_NEAR(s.f.state().q.norm(), 1.0, 1e-9);
+}
+
 TEST(TauvFilterBounds, HugeGapsResetAndHugeTimesAreRejected) {
   Scene s;
   s.runTo(0.0, 1.0);
@@ -620,7 +637,7 @@ TEST(TauvFilterBounds, HugeGapsResetAndHugeTimesAreRejected) {
   EXPECT_GT(s.f.covariance()(0, 0), 1e3) << "sigma grows with the gap";
   EXPECT_TRUE(s.f.state().isFinite());
   EXPECT_EQ(s.f.predictTo(1e9), PredictStatus::kGapReset);
-  EXPECT_EQ(s.f.predictTo(2e9), PredictStatus::kTimeOutOfRange);
+  EXPECT_EQ(s.f.predictTo(2e10), PredictStatus::kTimeOutOfRange);
   EXPECT_EQ(s.f.predictTo(1e16), PredictStatus::kTimeOutOfRange);
   EXPECT_EQ(s.f.time(), 1e9);
   EXPECT_EQ(s.f.predictTo(std::nan("")), PredictStatus::kNonFinite);

@@ -86,6 +86,30 @@ TEST(OdometryPath, LostTrackHoldsTheDsOff) {
 
 // Item 6: at a 1 kHz DS navigation rate (sampled at every physics step here) with 8 s USBL
 // and marker latency, the 512 DS poses kept before covered 5 s: every fix was no_ds_pose.
+// The replay log must cover history_s at the scenario's rates: 30 s of 20 Hz control and
+// 35.2 Hz of fixes (USBL 2, telemetry 2, markers 30, SV 0.2, plan 1) needs 1.25 x 30 x 55.2 =
+// 2070 entries (more than the default 1024), which the trial provides; at 1 kHz control over
+// 60 s (about 76 000 entries) it refuses, naming the keys.
+TEST(OdometryPath, ReplayLogCoversTheHistoryAtTheScenarioRates) {
+  Scenario s = loadScenario(kScenarios + "constant_velocity.yaml");
+  s.filter.history_s = 30.0;
+  s.control_dt_s = 0.05;
+  s.physics_dt_s = 0.01;
+  s.sensors.marker.rate_hz = 30.0;
+  s.sensors.usbl.rate_hz = 2.0;
+  s.sensors.telemetry.rate_hz = 2.0;
+  EXPECT_NO_THROW(Trial(s, TrialOptions{}));
+  s.filter.history_s = 60.0;
+  s.control_dt_s = 0.001;
+  s.physics_dt_s = 0.001;
+  try {
+    Trial t(s, TrialOptions{});
+    ADD_FAILURE() << "a history the replay log cannot hold was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("filter.history_s"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OdometryPath, FastDsNavigationWithLongLatencyKeepsItsFixes) {
   Scenario s = loadScenario(kScenarios + "constant_velocity.yaml");
   s.sensors.ds_nav.rate_hz = 1000.0;

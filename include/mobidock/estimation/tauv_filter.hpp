@@ -71,7 +71,7 @@ enum class FuseStatus : std::uint8_t {
   kFused = 0,
   kStored,            ///< DS navigation: kept for the relative models, not fused
   kRejectedByGate,
-  kNonFinite,
+  kNonFinite,         ///< NaN/Inf anywhere, a negative sigma, or an orientation that is not a unit quaternion
   kTooOld,            ///< older than history_s: dropped
   kNoDsPose,          ///< a relative measurement with no DS pose known at its time
   kFilterFault,       ///< the UKF could not apply it (covariance); state unchanged
@@ -99,9 +99,10 @@ enum class TrackStatus : std::uint8_t {
 };
 const char* toString(TrackStatus s);
 
-/// Times beyond this magnitude are rejected: at 1e9 s (31 years) a double still resolves
-/// 1.2e-7 s, well below the smallest prediction step (1e-3 s).
-constexpr double kMaxTimeS = 1e9;
+/// Times beyond this magnitude are rejected: at 1e10 s a double still resolves 1.9e-6 s, well
+/// below the smallest prediction step (1e-3 s), and Unix time (1.8e9 s today) stays inside it,
+/// so a caller may pass time stamps from the epoch.
+constexpr double kMaxTimeS = 1e10;
 
 struct PlannedCourse {
   double t0_s = 0.0;              ///< time of the plan's start point
