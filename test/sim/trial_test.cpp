@@ -135,7 +135,10 @@ TEST(Trial, BadDataDirIsAClearError) {
     Trial t(s, o);
     FAIL();
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/urdf/ds.urdf"), std::string::npos) << e.what();
+    // The scenario's files are checked before any is read: the first missing one is named by
+    // its key and its resolved path.
+    EXPECT_NE(std::string(e.what()).find("tauv.urdf (default 'urdf/tauv.urdf'): cannot open /nonexistent/urdf/tauv.urdf"), std::string::npos)
+        << e.what();
   }
 }
 
