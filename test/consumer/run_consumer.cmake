@@ -19,6 +19,11 @@ endif()
 # The prefix lies inside the build tree here, so first take it out of the text: what is left
 # must not mention either tree, and no dependency may be named by an absolute file path.
 file(GLOB_RECURSE cmake_files "${prefix}/*.cmake")
+# Under catkin (colcon), catkin_package() also installs its own share/mobidock/cmake/ config for
+# catkin consumers; catkin writes the configured install space into it by design (colcon's
+# install/, here inside the source tree only because the workspace is under build/). It holds
+# no mobidock:: targets, so the check covers mobidock's own export.
+list(FILTER cmake_files EXCLUDE REGEX "^${prefix}/share/mobidock/cmake/")
 if(NOT cmake_files)
   message(FATAL_ERROR "no CMake files installed under ${prefix}")
 endif()
