@@ -3,9 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
-#include <regex>
 #include <sstream>
+#include <vector>
 
 namespace mobidock::sim {
 namespace {
@@ -104,21 +105,40 @@ TEST(Urdf, HugeValuesArePrintedShortNamingTheAttribute) {
 // NaN, +1e308 or -1e308 gives an error naming that attribute (every range is bounded on both
 // sides). Covers what urdfdom parses for us (inertial, geometry, joint origins) and the
 // hydrodynamics block.
+// The numeric attributes of a URDF text: ` name="value"` with a lower-case name and a value
+// that starts with a digit or '-' and a digit. A plain scan: std::regex trips a GCC 12
+// -Wmaybe-uninitialized false positive in the sanitizer build.
+struct NumericAttribute {
+  std::string name, value;
+  std::size_t value_at = 0;
+};
+std::vector<NumericAttribute> numericAttributes(const std::string& xml) {
+  std::vector<NumericAttribute> out;
+  for (std::size_t eq = xml.find("=\""); eq != std::string::npos; eq = xml.find("=\"", eq + 1)) {
+    std::size_t b = eq;
+    while (b > 0 && (std::islower(static_cast<unsigned char>(xml[b - 1])) || xml[b - 1] == '_')) --b;
+    if (b == eq || b == 0 || !std::isspace(static_cast<unsigned char>(xml[b - 1]))) continue;
+    const std::size_t v = eq + 2, close = xml.find('"', v);
+    if (close == std::string::npos) break;
+    const std::size_t digit = (v < close && xml[v] == '-') ? v + 1 : v;
+    if (digit >= close || !std::isdigit(static_cast<unsigned char>(xml[digit]))) continue;
+    out.push_back({xml.substr(b, eq - b), xml.substr(v, close - v), v});
+  }
+  return out;
+}
+
 TEST(Urdf, EveryNumericAttributeRejectsNonFiniteAndHugeValues) {
-  const std::regex attribute(R"re(\s([a-z_]+)="(-?[0-9][^"]*)")re");
   int checked = 0;
   for (const char* file : {"ds.urdf", "tauv.urdf"}) {
     const std::string xml = slurp(kUrdf + file);
-    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), attribute); it != std::sregex_iterator(); ++it) {
-      const std::smatch& m = *it;
-      const std::string name = m[1].str();
+    for (const NumericAttribute& a : numericAttributes(xml)) {
+      const std::string& name = a.name;
       if (name == "version") continue;  // <?xml version="1.0"?>
-      const std::string value = m[2].str();
+      const std::string& value = a.value;
       const std::size_t first_end = value.find(' ');
       for (const char* bad : {"nan", "1e308", "-1e308"}) {
         std::string mutated = xml;
-        const std::size_t at = static_cast<std::size_t>(m.position(2));
-        mutated.replace(at, first_end == std::string::npos ? value.size() : first_end, bad);
+        mutated.replace(a.value_at, first_end == std::string::npos ? value.size() : first_end, bad);
         SCOPED_TRACE(std::string(file) + ": " + name + "=\"" + value + "\" -> " + bad);
         const std::string e = errorOf(mutated);
         EXPECT_NE(e.find(name + "='"), std::string::npos) << e;
@@ -126,7 +146,7 @@ TEST(Urdf, EveryNumericAttributeRejectsNonFiniteAndHugeValues) {
       }
     }
   }
-  EXPECT_GT(checked, 3 * 60) << "the regex found too few attributes";
+  EXPECT_GT(checked, 3 * 60) << "the scan found too few attributes";
 }
 
 TEST(Urdf, UrdfdomReasonIsInTheError) {
