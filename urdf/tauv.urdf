@@ -2,8 +2,8 @@
 <!-- SPDX-License-Identifier: Apache-2.0
      Target AUV (TAUV): a torpedo-shaped survey AUV, the REMUS 100 of
      T. Prestero, "Verification of a six-degree of freedom simulation model for the REMUS
-     autonomous underwater vehicle", MIT/WHOI S.M. thesis, 2001 (Table 1.1 of
-     shared/reference/vehicle_models.md, second-hand transcriptions [S]).
+     autonomous underwater vehicle", MIT/WHOI S.M. thesis, 2001, as transcribed by public
+     re-implementations of his model (the thesis PDF was not read; docs/vehicles.md).
      Frames: body x forward, y left, z up (REP-103); origin at the centre of gravity.
      Coefficients from the NED/FRD source keep their values in FLU for the diagonal and the
      (v,r), (w,q) couplings. Which numbers are Prestero's and which are ours: docs/vehicles.md. -->

@@ -3,8 +3,9 @@
 
 /// @file One simulated vehicle: Fossen dynamics (control/rigid_body_model.hpp) integrated
 /// by our own fixed-step RK4 with the full 6x6 mass matrix (added mass is implicit in M, not
-/// a lagged force: the explicit scheme of UUV Simulator diverges when M_A > M_RB, see
-/// shared/reference/vehicle_models.md sec. 4). Bullet is used for contact only.
+/// a lagged force: UUV Simulator's explicit added-mass force, HydrodynamicModel.cc, is
+/// unstable when M_A > M_RB, uuv_simulator issue #181; Stonefish instead folds added mass
+/// into the body's mass and inertia). Bullet is used for contact only.
 ///
 /// Actuators: thrusters and propeller with first-order lag and saturation (exact discrete
 /// update per step, held through the RK4 stages); fins with rate-free first-order lag on the
