@@ -1,11 +1,9 @@
 <?xml version="1.0"?>
 <!-- SPDX-License-Identifier: Apache-2.0
      Docking station (DS): a tethered, highly manoeuvrable vehicle with eight thrusters.
-     SCALED from BlueROV2 Heavy (M. von Benzon et al., "An Open-Source Benchmark Simulator:
-     Control of a BlueROV2 Underwater Robot", J. Mar. Sci. Eng. 10(12):1898, 2022, Table A1,
-     as transcribed by the public re-implementations ViktorNfa/bluerov2_dynamics and
-     AndreasKing-Goks/0_THESIS), lambda = 2.81 Froude scaling to 300 kg; not identified
-     (docs/vehicles.md).
+     SCALED from BlueROV2 Heavy (von Benzon et al. 2022, J. Mar. Sci. Eng. 10(12):1898, Table A1,
+     via the re-implementations ViktorNfa/bluerov2_dynamics and AndreasKing-Goks/0_THESIS),
+     lambda = 2.81 Froude scaling to 300 kg; not identified (docs/vehicles.md).
      Frames: body x forward, y left, z up (REP-103); origin at the centre of gravity.
      Thruster geometry converted from the NED/FRD table: y and z of positions and axes flip. -->
 <robot name="ds" xmlns:mobidock="https://mobidock.invalid/urdf">
