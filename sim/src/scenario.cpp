@@ -94,13 +94,8 @@ Status Scenario::validate() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
   if (const std::string why = unsafeNameReason(name); !why.empty()) return bad("name " + why);
   const Vec3 ds_start = tauv.start + ds.start_offset;
-  struct Check {
-    const char* key;  // as the YAML spells it (degrees where the key says deg)
-    double value;
-    Range range;
-  };
   const double deg = geo::radToDeg(1.0);
-  const Check checks[] = {
+  if (Status s = config::requireRanges({
       {"duration_s", duration_s, kDuration},
       {"tauv.start.x", tauv.start.x(), kHorizontal},
       {"tauv.start.y", tauv.start.y(), kHorizontal},
@@ -128,18 +123,18 @@ Status Scenario::validate() const {
       {"simulation.control_dt_s", control_dt_s, kControlDt},
       {"simulation.log_dt_s", log_dt_s, kLogDt},
       {"simulation.abort_distance_m", abort_distance_m, kAbortDistance},
-  };
-  for (const Check& c : checks) {
-    if (Status s = requireRange(c.key, c.value, c.range); !s) return s;
-  }
+  });
+      !s)
+    return s;
   if (Status s = geo::validate(origin); !s) return bad("origin." + s.message());
   if (tauv.speed_profile) {
     const SpeedProfile& p = *tauv.speed_profile;
-    for (const Check& c : {Check{"tauv.speed_profile.min_mps", p.min_mps, kTauvSpeed}, Check{"tauv.speed_profile.max_mps", p.max_mps, kTauvSpeed},
-                           Check{"tauv.speed_profile.step_mps", p.step_mps, kSpeedStep},
-                           Check{"tauv.speed_profile.step_period_s", p.step_period_s, kStepPeriod}}) {
-      if (Status s = requireRange(c.key, c.value, c.range); !s) return s;
-    }
+    if (Status s = config::requireRanges({{"tauv.speed_profile.min_mps", p.min_mps, kTauvSpeed},
+                                          {"tauv.speed_profile.max_mps", p.max_mps, kTauvSpeed},
+                                          {"tauv.speed_profile.step_mps", p.step_mps, kSpeedStep},
+                                          {"tauv.speed_profile.step_period_s", p.step_period_s, kStepPeriod}});
+        !s)
+      return s;
     if (!(p.min_mps <= p.max_mps)) return bad("tauv.speed_profile.min_mps must be <= max_mps");
     if (!(p.step_mps <= p.max_mps - p.min_mps + 1e-12)) return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
     if (tauv.speed_mps < p.min_mps || tauv.speed_mps > p.max_mps) return bad("tauv.speed_mps must lie inside the speed_profile range");

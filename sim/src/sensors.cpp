@@ -39,13 +39,10 @@ constexpr Range kHalfFovDeg = {0.0, 90.0, "deg", true, true};
 }  // namespace
 
 Status SensorParams::validate() const {
-  struct Check {
-    const char* key;  // under sensors., as the YAML spells it
-    double value;     // in the YAML's unit (degrees where the key says deg)
-    Range range;
-  };
   const double deg = geo::radToDeg(1.0);
-  const Check checks[] = {
+  // Keys under sensors., values in the YAML's unit (degrees where the key says deg).
+  if (Status s = config::requireRanges(
+          {
       {"ds_nav.rate_hz", ds_nav.rate_hz, kRate},
       {"ds_nav.position_sigma_m", ds_nav.position_sigma_m, kPositionSigma},
       {"ds_nav.position_tau_s", ds_nav.position_tau_s, kCorrelationTime},
@@ -78,10 +75,10 @@ Status SensorParams::validate() const {
       {"marker.sigma_m", marker.sigma_m, kPositionSigma},
       {"marker.angle_sigma_deg", marker.angle_sigma_rad * deg, kAngleSigmaDeg},
       {"marker.latency_s", marker.latency_s, kLatency},
-  };
-  for (const Check& c : checks) {
-    if (Status s = config::requireRange(std::string("sensors.") + c.key, c.value, c.range); !s) return s;
-  }
+          },
+          "sensors.");
+      !s)
+    return s;
   // The bus checks its channels again (it is configured from these); names as the YAML's.
   const auto ch = channels();
   const char* names[] = {"ds_nav", "usbl", "telemetry", "marker", "planned_course", "sv_usbl"};

@@ -8,6 +8,7 @@
 #include "mobidock/status.hpp"
 
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 namespace mobidock::config {
@@ -47,6 +48,23 @@ inline std::string Range::str() const {
 [[nodiscard]] inline Status requireRange(const std::string& key, double value, const Range& r) {
   if (r.contains(value)) return Status::ok();
   return Status::invalid(key + " must be in " + r.str() + ", got " + formatNumber(value));
+}
+
+/// One row of a validation table: a key as the YAML spells it (degrees where the key says
+/// deg), its value in that unit, and its range.
+struct RangeCheck {
+  const char* key;
+  double value;
+  Range range;
+};
+
+/// The first row whose value is outside its range, as requireRange reports it; `prefix` goes
+/// before every key ("sensors.").
+[[nodiscard]] inline Status requireRanges(std::initializer_list<RangeCheck> rows, const std::string& prefix = "") {
+  for (const RangeCheck& r : rows) {
+    if (Status s = requireRange(prefix + r.key, r.value, r.range); !s) return s;
+  }
+  return Status::ok();
 }
 
 }  // namespace mobidock::config
