@@ -48,6 +48,8 @@ add_library(mobidock_core STATIC
   src/guidance/wayline_guidance.cpp
   src/control/rigid_body_model.cpp
   src/estimation/tauv_filter.cpp
+  src/protocol/machine.cpp
+  src/protocol/lossy_link.cpp
 )
 add_library(mobidock::core ALIAS mobidock_core)
 set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)

@@ -114,6 +114,8 @@ enum class Guard : std::uint8_t {
   kLinkLostLoiter,     ///< the link was lost this attempt and link_lost_state is loiter
   kLinkLostAwait,      ///< the link was lost this attempt and link_lost_state is await-operator
   kPeerDone,           ///< the Disengaged message says the attempt ended done (a release)
+  kNewerAttempt,       ///< the message belongs to a newer attempt than the machine's (it joins it)
+  kEndedAborted,       ///< the message belongs to the machine's attempt, which it ended as aborted
   kCount
 };
 
@@ -140,6 +142,7 @@ enum class Effect : std::uint8_t {
   kDecideHeldApprove,  ///< SV: dispatch the held message again, approved
   kDecideHeldDeny,     ///< SV: dispatch it again, denied (reason kOperator)
   kDecideHeldTimeout,  ///< SV: dispatch it again, denied (reason kOperatorTimeout)
+  kOutcomeRejected,    ///< the attempt's outcome becomes rejected (a rejection crossed a cancel)
   kCount
 };
 
@@ -216,6 +219,18 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kDisengaging,     kRxSvDenial,      kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // The DS's Disengaged can overtake the cancel it answers (it comes from another party):
+    // the DS is clear and says how the attempt ended, wherever this machine is.
+    MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- TAUV: cancel in every active state ----------------
     MOBIDOCK_ROW(kTauv, kRequestSent,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -223,7 +238,7 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kApproach,        kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kDocked,          kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kReleasing,       kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kTauv, kRestartWait,     kCmdCancel,       kOpen, kNone,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
+    MOBIDOCK_ROW(kTauv, kRestartWait,     kCmdCancel,       kOpen, kNone,             kIdle,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kRequestSent,     kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
@@ -263,6 +278,16 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kDs,   kDone,            kRxDockingRequest, kSvOk, kNone,            kRequestReceived, kNone,          kNoOne, kNone,                  kPlan,      kNone)
     MOBIDOCK_ROW(kDs,   kLoiter,          kRxDockingRequest, kSvOk, kNone,            kRequestReceived, kNone,          kNoOne, kNone,                  kPlan,      kNone)
     MOBIDOCK_ROW(kDs,   kAwaitOperator,   kRxDockingRequest, kSvOk, kNone,            kRequestReceived, kNone,          kNoOne, kNone,                  kPlan,      kNone)
+    // A cancel or denial of an attempt the DS has not joined yet (its request is still held
+    // or lost): it joins the attempt to end it with the others.
+    MOBIDOCK_ROW(kDs,   kIdle,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kDs,   kDone,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kDs,   kLoiter,          kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kDs,   kAwaitOperator,   kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kDs,   kIdle,            kRxSvDenial,      kOpen, kNewerAttempt,     kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kDs,   kDone,            kRxSvDenial,      kOpen, kNewerAttempt,     kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kDs,   kLoiter,          kRxSvDenial,      kOpen, kNewerAttempt,     kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kDs,   kAwaitOperator,   kRxSvDenial,      kOpen, kNewerAttempt,     kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kDs,   kRequestReceived, kCmdPlanReady,    kOpen, kNone,             kModalitiesProposed, kModalities, kAll,   kNone,                  kReply,     kNone)
     MOBIDOCK_ROW(kDs,   kRequestReceived, kCmdPlanFailed,   kOpen, kNone,             kRejected,       kReject,         kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kDs,   kRequestReceived, kTimeout,         kOpen, kNone,             kRejected,       kReject,         kAll,   kPlanningTimeout,       kStop,      kNone)
@@ -325,16 +350,19 @@ inline constexpr Transition kTransitions[] = {
     // ---------------- SV: judging the negotiation ----------------
     MOBIDOCK_ROW(kSv,   kIdle,            kRxDockingRequest, kOpen, kPolicyApprove,   kNegotiation,    kSvApproval,     kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kIdle,            kRxDockingRequest, kOpen, kPolicyDeny,      kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kIdle,            kRxDockingRequest, kOpen, kPolicyAsk,       kIdle,           kNone,           kNoOne, kNone,                  kOperator,  kHold)
+    MOBIDOCK_ROW(kSv,   kIdle,            kRxDockingRequest, kOpen, kPolicyAsk,       kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
     MOBIDOCK_ROW(kSv,   kDone,            kRxDockingRequest, kOpen, kPolicyApprove,   kNegotiation,    kSvApproval,     kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDone,            kRxDockingRequest, kOpen, kPolicyDeny,      kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kDone,            kRxDockingRequest, kOpen, kPolicyAsk,       kDone,           kNone,           kNoOne, kNone,                  kOperator,  kHold)
+    MOBIDOCK_ROW(kSv,   kDone,            kRxDockingRequest, kOpen, kPolicyAsk,       kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
     MOBIDOCK_ROW(kSv,   kLoiter,          kRxDockingRequest, kOpen, kPolicyApprove,   kNegotiation,    kSvApproval,     kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kLoiter,          kRxDockingRequest, kOpen, kPolicyDeny,      kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kRxDockingRequest, kOpen, kPolicyAsk,       kLoiter,         kNone,           kNoOne, kNone,                  kOperator,  kHold)
+    MOBIDOCK_ROW(kSv,   kLoiter,          kRxDockingRequest, kOpen, kPolicyAsk,       kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxDockingRequest, kOpen, kPolicyApprove,   kNegotiation,    kSvApproval,     kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxDockingRequest, kOpen, kPolicyDeny,      kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxDockingRequest, kOpen, kPolicyAsk,       kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kHold)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxDockingRequest, kOpen, kPolicyAsk,       kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
+    // A request held for the operator waits in kNegotiation; the decision dispatches it here.
+    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDockingRequest, kOpen, kPolicyApprove,   kNegotiation,    kSvApproval,     kAll,   kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDockingRequest, kOpen, kPolicyDeny,      kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxModalities,    kOpen, kPolicyApprove,    kNegotiation,    kSvApproval,     kAll,   kNone,                  kKeep,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxModalities,    kOpen, kPolicyDeny,       kRejected,       kSvDenial,       kAll,   kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxModalities,    kOpen, kPolicyAsk,        kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
@@ -349,18 +377,6 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxTrajectoryAck, kOpen, kPolicyAsk,        kNegotiation,    kNone,           kNoOne, kNone,                  kOperator,  kHold)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- SV: the operator decides a held message ----------------
-    MOBIDOCK_ROW(kSv,   kIdle,            kOpApprove,       kOpen, kHeld,             kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldApprove)
-    MOBIDOCK_ROW(kSv,   kIdle,            kOpDeny,          kOpen, kHeld,             kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldDeny)
-    MOBIDOCK_ROW(kSv,   kIdle,            kTimeout,         kOpen, kHeld,             kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldTimeout)
-    MOBIDOCK_ROW(kSv,   kDone,            kOpApprove,       kOpen, kHeld,             kDone,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldApprove)
-    MOBIDOCK_ROW(kSv,   kDone,            kOpDeny,          kOpen, kHeld,             kDone,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldDeny)
-    MOBIDOCK_ROW(kSv,   kDone,            kTimeout,         kOpen, kHeld,             kDone,           kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldTimeout)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kOpApprove,       kOpen, kHeld,             kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldApprove)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kOpDeny,          kOpen, kHeld,             kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldDeny)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kTimeout,         kOpen, kHeld,             kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldTimeout)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpApprove,       kOpen, kHeld,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldApprove)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpDeny,          kOpen, kHeld,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldDeny)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kTimeout,         kOpen, kHeld,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldTimeout)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kOpApprove,       kOpen, kHeld,             kNegotiation,    kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldApprove)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kOpDeny,          kOpen, kHeld,             kNegotiation,    kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldDeny)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kTimeout,         kOpen, kHeld,             kNegotiation,    kNone,           kNoOne, kNone,                  kKeep,      kDecideHeldTimeout)
@@ -377,6 +393,13 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kDisengaging,     kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // As for the TAUV: the DS's Disengaged may overtake the cancel it answers.
+    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- SV: cancel in every active state (its own, e.g. the tether, or the operator's) ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kApproach,        kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -386,6 +409,11 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kApproach,        kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kDocked,          kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kReleasing,       kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    // A cancel of an attempt the SV has not joined yet (the request is held for the operator).
+    MOBIDOCK_ROW(kSv,   kIdle,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kSv,   kDone,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kSv,   kLoiter,          kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     // ---------------- SV: link lost ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostLoiter,   kLoiter,         kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostAwait,    kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
@@ -408,6 +436,26 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpLoiter,        kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kTimeout,         kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kOperatorTimeout,       kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kLoiter,          kOpRetry,         kOpen, kNone,             kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+
+    // ---------------- all: a rejection that crossed a cancel wins ----------------
+    // A Reject or SvDenial is sent only before its sender saw a cancel; every party gets it
+    // (in-order, acknowledged delivery), so "rejected if anybody rejected" is an outcome all
+    // three reach, whichever of cancel and rejection arrived first.
+    MOBIDOCK_ROW(kTauv, kRestartWait,     kRxReject,        kOpen, kEndedAborted,     kRestartWait,    kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kTauv, kRestartWait,     kRxSvDenial,      kOpen, kEndedAborted,     kRestartWait,    kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kTauv, kLoiter,          kRxReject,        kOpen, kEndedAborted,     kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kTauv, kLoiter,          kRxSvDenial,      kOpen, kEndedAborted,     kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kTauv, kAwaitOperator,   kRxReject,        kOpen, kEndedAborted,     kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kTauv, kAwaitOperator,   kRxSvDenial,      kOpen, kEndedAborted,     kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kIdle,            kRxReject,        kOpen, kEndedAborted,     kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kIdle,            kRxSvDenial,      kOpen, kEndedAborted,     kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kLoiter,          kRxReject,        kOpen, kEndedAborted,     kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kLoiter,          kRxSvDenial,      kOpen, kEndedAborted,     kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kAwaitOperator,   kRxReject,        kOpen, kEndedAborted,     kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kDs,   kAwaitOperator,   kRxSvDenial,      kOpen, kEndedAborted,     kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kSv,   kIdle,            kRxReject,        kOpen, kEndedAborted,     kIdle,           kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kSv,   kLoiter,          kRxReject,        kOpen, kEndedAborted,     kLoiter,         kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxReject,        kOpen, kEndedAborted,     kAwaitOperator,  kNone,           kNoOne, kNone,                  kKeep,      kOutcomeRejected)
 #undef MOBIDOCK_ROW
 };
 // clang-format on
@@ -496,12 +544,13 @@ inline constexpr const char* kGateNames[] = {"none", "sv_approval"};
 inline constexpr const char* kGuardNames[] = {
     "none",          "retries_left", "retries_exhausted", "modalities_ok", "modalities_bad", "trajectory_ok",
     "trajectory_bad", "policy_approve", "policy_deny",    "policy_ask",    "held",           "restart_left",
-    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done"};
+    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted"};
 inline constexpr const char* kDestNames[] = {"none", "others"};
 inline constexpr const char* kTimerOpNames[] = {"keep",     "stop",      "reply",    "plan",   "approach",
                                                 "docked",   "disengage", "operator", "restart"};
 inline constexpr const char* kEffectNames[] = {"none",        "resend",           "new_attempt",     "hold",
-                                               "decide_held_approve", "decide_held_deny", "decide_held_timeout"};
+                                               "decide_held_approve", "decide_held_deny", "decide_held_timeout",
+                                               "outcome_rejected"};
 
 static_assert(sizeof(kStateNames) / sizeof(kStateNames[0]) == kStateCount, "one name per State");
 static_assert(sizeof(kTriggerNames) / sizeof(kTriggerNames[0]) == kTriggerCount, "one name per Trigger");
