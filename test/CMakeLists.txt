@@ -26,6 +26,18 @@ target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMA
   MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)
 
+# The docking protocol (issue #11): table, machines, lossy link, soak. Its own small
+# executable, so the protocol builds and runs without the Eigen-heavy suites.
+add_executable(mobidock_protocol_tests
+  core/protocol_table_test.cpp
+  core/protocol_machine_test.cpp
+  core/protocol_soak_test.cpp
+  core/protocol_alloc_test.cpp
+)
+target_link_libraries(mobidock_protocol_tests PRIVATE mobidock::core GTest::gtest_main)
+target_compile_options(mobidock_protocol_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+gtest_discover_tests(mobidock_protocol_tests DISCOVERY_TIMEOUT 60)
+
 # Its own executable: it replaces malloc/free for the whole process to count C-level heap use.
 # Not under the sanitizers: AddressSanitizer replaces malloc itself, and memory from its
 # allocator would reach glibc's free through the counter. The Release suite

@@ -13,7 +13,8 @@ Status LinkParams::validate() const {
           {"loss_probability", loss_probability, Range::belowHigh(0.0, 1.0, "")},
           {"duplicate_probability", duplicate_probability, Range::belowHigh(0.0, 1.0, "")},
           {"max_consecutive_losses", static_cast<double>(max_consecutive_losses), Range::closed(0.0, 1000.0, "")},
-      }))
+      });
+      !s)
     return s;
   if (latency_max_s < latency_min_s)
     return Status::invalid("latency_max_s must be >= latency_min_s (" + formatNumber(latency_min_s) + " s), got " +

@@ -39,7 +39,8 @@ Status ProtocolParams::validate() const {
           {"tauv.depth_max_m", tauv.depth_max_m, Range::closed(0.0, 11000.0, "m")},
           {"sv.tether_length_m", sv.tether_length_m, Range::aboveLow(0.0, 100000.0, "m")},
           {"sv.site_radius_m", sv.site_radius_m, Range::aboveLow(0.0, 1e7, "m")},
-      }))
+      });
+      !s)
     return s;
   if (!(tauv.speed_max_mps >= tauv.speed_min_mps))
     return Status::invalid("tauv.speed_max_mps must be >= tauv.speed_min_mps (" + formatNumber(tauv.speed_min_mps) +
@@ -224,10 +225,10 @@ void Machine::processAck(Party from, std::uint32_t acked) noexcept {
       ++i;
     }
   }
-  if (a < seq_) resendTo(from, false);
+  if (a < seq_) resendTo(from);
 }
 
-void Machine::resendTo(Party p, bool ignore_interval) noexcept {
+void Machine::resendTo(Party p) noexcept {
   const std::uint32_t a = acked_by_[idx(p)];
   // Oldest first, so the receiver can deliver in order: at most kMaxRetained passes.
   std::uint32_t last = a;
@@ -240,10 +241,10 @@ void Machine::resendTo(Party p, bool ignore_interval) noexcept {
     if (best == retained_count_) return;
     Retained& r = retained_[best];
     last = r.message.header.seq;
-    if (!ignore_interval && now_ - r.last_sent_s < params_.resend_min_interval_s) continue;
+    if (now_ - r.last_sent_s[idx(p)] < params_.resend_min_interval_s) continue;
     Message copy = r.message;
     copy.header.acked = rx_seq_;
-    r.last_sent_s = now_;
+    r.last_sent_s[idx(p)] = now_;
     push(copy, bit(p));
     ++counters_.resent;
   }
@@ -441,7 +442,7 @@ void Machine::apply(std::size_t row, const Message* m, int depth) noexcept {
     case Effect::kResend: {
       ++retries_;
       for (std::size_t p = 0; p < kPartyCount; ++p)
-        if (p != idx(party_)) resendTo(static_cast<Party>(p), true);
+        if (p != idx(party_)) resendTo(static_cast<Party>(p));
       sendHeartbeat();
       const int kept = retries_;
       startTimer(timer_op_);
@@ -570,7 +571,7 @@ void Machine::retain(const Message& m) noexcept {
     --retained_count_;
     ++counters_.retained_overflow;
   }
-  retained_[retained_count_++] = Retained{m, now_};
+  retained_[retained_count_++] = Retained{m, {now_, now_, now_}};
 }
 
 void Machine::push(const Message& m, std::uint8_t to_mask) noexcept {
@@ -680,7 +681,7 @@ const Outputs& Machine::step(double t_s) noexcept {
     // link_lost_s after coming to rest (a party that never heard of the attempt learns of it).
     if (!isResting(state_) || t_s - rest_since_s_ <= params_.link_lost_s) {
       for (std::size_t p = 0; p < kPartyCount; ++p)
-        if (p != idx(party_) && acked_by_[p] < seq_) resendTo(static_cast<Party>(p), false);
+        if (p != idx(party_) && acked_by_[p] < seq_) resendTo(static_cast<Party>(p));
     }
     if (timer_active_ && t_s >= timer_deadline_s_) {
       timer_active_ = false;
