@@ -36,6 +36,7 @@ add_executable(mobidock_protocol_tests
 )
 target_link_libraries(mobidock_protocol_tests PRIVATE mobidock::core GTest::gtest_main)
 target_compile_options(mobidock_protocol_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+target_compile_definitions(mobidock_protocol_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mobidock_protocol_tests DISCOVERY_TIMEOUT 60)
 
 # Its own executable: it replaces malloc/free for the whole process to count C-level heap use.

@@ -572,6 +572,7 @@ void Machine::retain(const Message& m) noexcept {
     ++counters_.retained_overflow;
   }
   retained_[retained_count_++] = Retained{m, {now_, now_, now_}};
+  rest_since_s_ = now_;  // a resting machine that sends (the SV's operator command) resends it as long
 }
 
 void Machine::push(const Message& m, std::uint8_t to_mask) noexcept {

@@ -40,7 +40,7 @@ struct Script {
   bool operator_approves = true;
   bool operator_silent = false;       ///< nobody answers (operator timeout)
   /// After a failed attempt, the operator at the SV says retry (or loiter) after this delay
-  /// in kAwaitOperator; < 0: nobody does.
+  /// in kAwaitOperator, once per run; < 0: nobody does.
   double operator_retry_after_s = -1.0;
   bool operator_says_loiter = false;
 
@@ -49,6 +49,7 @@ struct Script {
   State cancel_in_state = State::kCount;  ///< if set: cancel when cancel_by first is in this state
   Reason cancel_reason = Reason::kFault;
 
+  bool second_docking = false;  ///< the TAUV asks again once after a docking that ended done
   /// All three in kAwaitOperator ends the run (their operator timeouts would move them on).
   bool settle_in_await_operator = true;
 
@@ -114,7 +115,7 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
   std::array<State, kPartyCount> last{State::kIdle, State::kIdle, State::kIdle};
   std::array<double, kPartyCount> since{0.0, 0.0, 0.0};
   bool plan_done = false, latched = false, cleared = false, released = false, decided = false, cancelled = false,
-       retried = false;
+       retried = false, second = false;
   double held_since = -1.0;
   Delivery d;
   int quiet_steps = 0;
@@ -139,7 +140,6 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
       }
       if (p == 2) {
         if (now_state == State::kDocked) released = false;
-        if (now_state == State::kAwaitOperator) retried = false;
       }
     };
     for (std::size_t p = 0; p < kPartyCount; ++p) track(p, m[p].state());
@@ -170,8 +170,15 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
       cancelled = true;
       (void)m[pi(s.cancel_by)].command(LocalCommand::kCancel, t, s.cancel_reason);
     }
-    if (s.operator_retry_after_s >= 0.0 && sv.state() == State::kAwaitOperator && !retried &&
-        t - since[2] >= s.operator_retry_after_s) {
+    if (s.second_docking && !second && m[pi(Party::kTauv)].state() == State::kDone && t - since[1] >= 10.0) {
+      second = true;
+      (void)m[pi(Party::kTauv)].command(LocalCommand::kStart, t);
+    }
+    const auto operator_will_act = [&]() {
+      return s.operator_retry_after_s >= 0.0 && !retried &&
+             (sv.state() == State::kAwaitOperator || (sv.state() == State::kLoiter && !s.operator_says_loiter));
+    };
+    if (operator_will_act() && t - since[2] >= s.operator_retry_after_s) {
       retried = true;
       (void)sv.operatorCommand(s.operator_says_loiter ? OperatorAction::kLoiter : OperatorAction::kRetry, t);
     }
@@ -211,8 +218,9 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
     // A resting machine's timer (the operator timeout of kAwaitOperator) may still move it;
     // all three waiting for the operator is an end of its own.
     quiet_steps = (all_resting && (!timers || (all_await && s.settle_in_await_operator)) && link.inFlight() == 0) ? quiet_steps + 1 : 0;
-    if (quiet_steps * s.dt_s > s.params.link_lost_s + 2.0 * s.params.resend_min_interval_s && !(s.operator_retry_after_s >= 0.0 && !retried &&
-                                                         m[2].state() == State::kAwaitOperator)) {
+    if (quiet_steps * s.dt_s > s.params.link_lost_s + 2.0 * s.params.resend_min_interval_s &&
+        !(s.second_docking && !second && m[pi(Party::kTauv)].state() == State::kDone) &&
+        !operator_will_act()) {
       res.settled = true;
       break;
     }
@@ -262,7 +270,7 @@ inline Script randomScript(std::uint64_t seed, bool with_outage = false) {
                     MsgType::kTrajectoryAck}) {
     const double v = u();
     SvRule& r = p.sv_rules[static_cast<std::size_t>(t)];
-    r.verdict = v < 0.04 ? Verdict::kDeny : v < 0.10 ? Verdict::kAsk : Verdict::kApprove;
+    r.verdict = v < 0.05 ? Verdict::kDeny : v < 0.14 ? Verdict::kAsk : Verdict::kApprove;
     r.deny_reason = u() < 0.5 ? Reason::kTether : Reason::kBorder;
   }
   s.link.latency_min_s = 0.2 + 1.0 * u();
@@ -283,10 +291,35 @@ inline Script randomScript(std::uint64_t seed, bool with_outage = false) {
     s.cancel_at_s = 300.0 * u();
     s.cancel_reason = u() < 0.5 ? Reason::kFault : Reason::kOperator;
   }
+  // Vehicle software that misbehaves, operators who act after a failure, a second docking.
+  s.never_latch = u() < 0.04;
+  s.never_release = u() < 0.04;
+  s.never_clear = u() < 0.04;
+  s.planner_silent = u() < 0.03;
+  if (u() < 0.15) {
+    s.operator_retry_after_s = 5.0 + 60.0 * u();
+    s.operator_says_loiter = u() < 0.3;
+  }
+  s.second_docking = u() < 0.1;
+  if (s.cancel_by != Party::kCount && u() < 0.5) {
+    // cancel in a chosen state of the canceller instead of at a time
+    static constexpr State kDsStates[] = {State::kRequestReceived, State::kModalitiesProposed, State::kTrajectorySent,
+                                          State::kApproach, State::kDocked, State::kReleasing};
+    static constexpr State kTauvStates[] = {State::kRequestSent, State::kAccepted, State::kTrajectoryAcked,
+                                            State::kApproach, State::kDocked, State::kReleasing, State::kRestartWait};
+    static constexpr State kSvStates[] = {State::kNegotiation, State::kApproach, State::kDocked, State::kReleasing};
+    const double w = u();
+    s.cancel_at_s = 0.0;
+    if (s.cancel_by == Party::kDs) s.cancel_in_state = kDsStates[static_cast<int>(w * 6) % 6];
+    if (s.cancel_by == Party::kTauv) s.cancel_in_state = kTauvStates[static_cast<int>(w * 7) % 7];
+    if (s.cancel_by == Party::kSv) s.cancel_in_state = kSvStates[static_cast<int>(w * 4) % 4];
+  }
   if (u() < 0.05) s.trajectory.segments[1].radius_m = 5.0;  // tighter than the TAUV can turn
   if (u() < 0.05) s.modalities.speed_mps = 5.0;             // faster than the TAUV can swim
   if (with_outage) {
-    s.outage_from_s = 400.0 * u();
+    // a link-lost time beyond the retry budgets in a third of the runs: the retries run out first
+    if (u() < 0.33) p.link_lost_s = 1000.0 + 1000.0 * u();
+    s.outage_from_s = 500.0 * u();
     s.outage_until_s = s.outage_from_s + 30.0 + 300.0 * u();
   }
   s.t_end_s = 20000.0;

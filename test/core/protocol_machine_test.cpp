@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -814,6 +815,149 @@ TEST(ProtocolMachine, ConfigureRefusesAPartyOutsideTheThree) {
   const Status s = m.configure(Party::kCount, ProtocolParams{});
   EXPECT_FALSE(s.isOk());
   EXPECT_NE(s.message().find("party"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mobidock::protocol
+
+namespace mobidock::protocol {
+namespace {
+
+// ---------------------------------------------------------------- the lossy link
+
+Outgoing dsToOthers(std::uint32_t seq) {
+  Outgoing o;
+  o.message.header.sender = Party::kDs;
+  o.message.header.seq = seq;
+  o.message.body = Docked{};
+  o.to_mask = (1u << 1) | (1u << 2);
+  return o;
+}
+
+TEST(ProtocolLink, SameSeedSameDeliveries) {
+  LinkParams p;
+  p.loss_probability = 0.3;
+  p.duplicate_probability = 0.3;
+  p.latency_max_s = 5.0;
+  std::vector<std::pair<std::uint32_t, double>> runs[2];
+  for (int k = 0; k < 2; ++k) {
+    auto link = std::make_unique<LossyLink>();
+    ASSERT_TRUE(link->configure(p, 99));
+    for (std::uint32_t i = 1; i <= 100; ++i) link->send(dsToOthers(i), i * 0.1);
+    Delivery d;
+    while (link->pop(1e9, d)) runs[k].emplace_back(d.message.header.seq, d.due_s);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
+TEST(ProtocolLink, LossDuplicationAndLatencyHaveTheirConfiguredSizes) {
+  LinkParams p;
+  p.latency_min_s = 1.0;
+  p.latency_max_s = 3.0;
+  p.loss_probability = 0.2;
+  p.duplicate_probability = 0.1;
+  auto link = std::make_unique<LossyLink>();
+  ASSERT_TRUE(link->configure(p, 7));
+  const int n = 20000;  // 40,000 message-destination pairs
+  Delivery d;
+  double min_lat = 1e9, max_lat = 0.0;
+  for (int i = 0; i < n; ++i) {
+    link->send(dsToOthers(static_cast<std::uint32_t>(i + 1)), 0.0);
+    while (link->pop(1e9, d)) {
+      min_lat = std::min(min_lat, d.due_s);
+      max_lat = std::max(max_lat, d.due_s);
+    }
+  }
+  const LinkCounters& c = link->counters();
+  EXPECT_EQ(c.sent, 2u * n);
+  // Binomial(40000, 0.2): sd = 80, so +-400 is five sd.
+  EXPECT_NEAR(static_cast<double>(c.lost), 8000.0, 400.0);
+  // Binomial(32000 delivered, 0.1): sd = 54.
+  EXPECT_NEAR(static_cast<double>(c.duplicated), 3200.0, 270.0);
+  EXPECT_EQ(c.delivered, c.sent - c.lost + c.duplicated);
+  EXPECT_GE(min_lat, 1.0);
+  EXPECT_LE(max_lat, 3.0);
+  EXPECT_LT(min_lat, 1.01);
+  EXPECT_GT(max_lat, 2.99);
+}
+
+TEST(ProtocolLink, NeverMoreLossesInARowThanTheBound) {
+  LinkParams p;
+  p.loss_probability = 0.9;
+  p.max_consecutive_losses = 3;
+  p.latency_min_s = p.latency_max_s = 0.0;
+  auto link = std::make_unique<LossyLink>();
+  ASSERT_TRUE(link->configure(p, 1));
+  int in_row = 0, worst = 0;
+  Delivery d;
+  for (std::uint32_t i = 1; i <= 2000; ++i) {
+    Outgoing o = dsToOthers(i);
+    o.to_mask = 1u << 1;  // one pair
+    link->send(o, 0.0);
+    if (link->pop(0.0, d)) {
+      in_row = 0;
+    } else {
+      worst = std::max(worst, ++in_row);
+    }
+  }
+  EXPECT_EQ(worst, 3);
+}
+
+TEST(ProtocolLink, OutageLosesEverythingSentInIt) {
+  LinkParams p;
+  p.latency_min_s = p.latency_max_s = 0.5;
+  auto link = std::make_unique<LossyLink>();
+  ASSERT_TRUE(link->configure(p, 1));
+  link->setOutage(10.0, 20.0);
+  link->send(dsToOthers(1), 9.9);
+  link->send(dsToOthers(2), 10.0);
+  link->send(dsToOthers(3), 19.9);
+  link->send(dsToOthers(4), 20.0);
+  Delivery d;
+  std::vector<std::uint32_t> got;
+  while (link->pop(1e9, d)) got.push_back(d.message.header.seq);
+  EXPECT_EQ(got, (std::vector<std::uint32_t>{1, 1, 4, 4}));
+  EXPECT_EQ(link->counters().outage_lost, 4u);
+}
+
+TEST(ProtocolLink, EarliestDueFirstAndNothingBeforeItsTime) {
+  LinkParams p;
+  p.latency_min_s = 0.0;
+  p.latency_max_s = 10.0;
+  auto link = std::make_unique<LossyLink>();
+  ASSERT_TRUE(link->configure(p, 3));
+  for (std::uint32_t i = 1; i <= 50; ++i) link->send(dsToOthers(i), 0.0);
+  Delivery d;
+  double last = -1.0;
+  int n = 0;
+  for (double t = 0.0; t <= 10.0; t += 0.25)
+    while (link->pop(t, d)) {
+      EXPECT_LE(d.due_s, t);
+      EXPECT_GE(d.due_s, last);
+      last = d.due_s;
+      ++n;
+    }
+  EXPECT_EQ(n, 100);
+}
+
+TEST(ProtocolLink, BadParametersAreNamed) {
+  LinkParams p;
+  p.loss_probability = 1.0;
+  EXPECT_NE(p.validate().message().find("loss_probability must be in [0, 1)"), std::string::npos);
+  p = LinkParams{};
+  p.latency_max_s = 0.1;
+  EXPECT_NE(p.validate().message().find("latency_max_s must be >= latency_min_s (0.5 s), got 0.1"), std::string::npos);
+  p = LinkParams{};
+  p.duplicate_probability = -0.1;
+  EXPECT_NE(p.validate().message().find("duplicate_probability"), std::string::npos);
+  p = LinkParams{};
+  p.max_consecutive_losses = -1;
+  EXPECT_NE(p.validate().message().find("max_consecutive_losses"), std::string::npos);
+  p = LinkParams{};
+  p.latency_min_s = std::nan("");
+  EXPECT_NE(p.validate().message().find("latency_min_s"), std::string::npos);
+  LossyLink link;
+  EXPECT_FALSE(link.configure(p, 1).isOk());
 }
 
 }  // namespace

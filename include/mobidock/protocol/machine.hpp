@@ -185,7 +185,7 @@ class Machine {
   enum class Forced : std::uint8_t { kNone, kApprove, kDeny, kTimeout };
   struct Retained {
     Message message;
-    double last_sent_s = 0.0;
+    std::array<double, kPartyCount> last_sent_s{};  // per receiver
   };
 
   void beginCall() noexcept;
@@ -201,7 +201,7 @@ class Machine {
   void sendFor(const Transition& r, const Message* m) noexcept;
   void push(const Message& m, std::uint8_t to_mask) noexcept;
   void retain(const Message& m) noexcept;
-  void resendTo(Party p, bool ignore_interval) noexcept;
+  void resendTo(Party p) noexcept;
   void sendHeartbeat() noexcept;
   void startTimer(TimerOp op) noexcept;
   void setCause(Reason r, Party by) noexcept;
@@ -246,7 +246,7 @@ class Machine {
   TimerOp timer_op_ = TimerOp::kStop;
   int retries_ = 0;
   double next_heartbeat_s_ = 0.0;
-  double rest_since_s_ = 0.0;
+  double rest_since_s_ = 0.0;  // came to rest or last sent a protocol message, whichever is later
 
   Reason ctx_reason_ = Reason::kNone;
   OperatorAction ctx_op_ = OperatorAction::kCancel;

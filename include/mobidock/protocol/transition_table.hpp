@@ -136,7 +136,7 @@ enum class TimerOp : std::uint8_t {
 
 enum class Effect : std::uint8_t {
   kNone,
-  kResend,             ///< a retry: resend every unacknowledged message and a heartbeat, count it
+  kResend,             ///< a retry: count it, resend what is unacknowledged, send a heartbeat
   kNewAttempt,         ///< attempt += 1 before the message is built (the TAUV starts one)
   kHold,               ///< SV: keep the triggering message for the operator's decision
   kDecideHeldApprove,  ///< SV: dispatch the held message again, approved
@@ -196,7 +196,6 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kRequestSent,     kTimeout,         kOpen, kRetriesExhausted, kDisengaging,    kCancel,         kAll,   kReplyTimeout,          kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxTrajectory,    kSvOk, kTrajectoryOk,     kTrajectoryAcked, kTrajectoryAck, kAll,   kNone,                  kReply,     kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxTrajectory,    kSvOk, kTrajectoryBad,    kRejected,       kReject,         kAll,   kTrajectoryInfeasible,  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kAccepted,        kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxSvDenial,      kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kTimeout,         kOpen, kRetriesLeft,      kAccepted,       kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kTauv, kAccepted,        kTimeout,         kOpen, kRetriesExhausted, kDisengaging,    kCancel,         kAll,   kReplyTimeout,          kDisengage, kNone)
@@ -219,17 +218,13 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kDisengaging,     kRxSvDenial,      kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    // The DS's Disengaged can overtake the cancel it answers (it comes from another party):
-    // the DS is clear and says how the attempt ended, wherever this machine is.
-    MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // The DS's Disengaged can overtake the cancel it answers (the cancel came from the SV):
+    // the DS is clear, the attempt is over. (A Disengaged saying done follows the DS's own
+    // Disengage in sequence, so it is always met in kReleasing.)
     MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- TAUV: cancel in every active state ----------------
     MOBIDOCK_ROW(kTauv, kRequestSent,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -393,12 +388,9 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kDisengaging,     kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    // As for the TAUV: the DS's Disengaged may overtake the cancel it answers.
-    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // As for the TAUV: the DS's Disengaged may overtake the TAUV's cancel it answers.
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- SV: cancel in every active state (its own, e.g. the tether, or the operator's) ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -409,11 +401,6 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kApproach,        kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kDocked,          kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kReleasing,       kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    // A cancel of an attempt the SV has not joined yet (the request is held for the operator).
-    MOBIDOCK_ROW(kSv,   kIdle,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kDone,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     // ---------------- SV: link lost ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostLoiter,   kLoiter,         kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostAwait,    kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
