@@ -350,6 +350,10 @@ bool Machine::guardHolds(Guard g, const Message* m) const noexcept {
              std::get<Disengaged>(m->body).outcome == Outcome::kDone;
     case Guard::kNewerAttempt: return m != nullptr && m->header.attempt > attempt_;
     case Guard::kEndedAborted: return m != nullptr && m->header.attempt == attempt_ && outcome_ == Outcome::kAborted;
+    case Guard::kOthersAtRest:
+      for (std::size_t p = 0; p < kPartyCount; ++p)
+        if (p != idx(party_) && peer_active_[p] && now_ - last_heard_s_[p] <= params_.link_lost_s) return false;
+      return true;
     case Guard::kCount: break;
   }
   return false;

@@ -179,8 +179,8 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
              (sv.state() == State::kAwaitOperator || (sv.state() == State::kLoiter && !s.operator_says_loiter));
     };
     if (operator_will_act() && t - since[2] >= s.operator_retry_after_s) {
-      retried = true;
-      (void)sv.operatorCommand(s.operator_says_loiter ? OperatorAction::kLoiter : OperatorAction::kRetry, t);
+      // An operator console offers retry only when all three report rest: try until accepted.
+      retried = sv.operatorCommand(s.operator_says_loiter ? OperatorAction::kLoiter : OperatorAction::kRetry, t);
     }
 
     bool all_resting = true, timers = false, all_await = true;

@@ -116,6 +116,7 @@ enum class Guard : std::uint8_t {
   kPeerDone,           ///< the Disengaged message says the attempt ended done (a release)
   kNewerAttempt,       ///< the message belongs to a newer attempt than the machine's (it joins it)
   kEndedAborted,       ///< the message belongs to the machine's attempt, which it ended as aborted
+  kOthersAtRest,       ///< SV: both others said (heartbeat) they are at rest, or were not heard for link_lost_s
   kCount
 };
 
@@ -419,10 +420,10 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kRestartLeft,      kIdle,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kLoiterPolicy,     kLoiter,         kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kNone,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpRetry,         kOpen, kNone,             kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpLoiter,        kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpRetry,         kOpen, kOthersAtRest,     kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpLoiter,        kOpen, kOthersAtRest,     kLoiter,         kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kTimeout,         kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kOperatorTimeout,       kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kOpRetry,         kOpen, kNone,             kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kLoiter,          kOpRetry,         kOpen, kOthersAtRest,     kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
 
     // ---------------- all: a rejection that crossed a cancel wins ----------------
     // A Reject or SvDenial is sent only before its sender saw a cancel; every party gets it
@@ -531,7 +532,7 @@ inline constexpr const char* kGateNames[] = {"none", "sv_approval"};
 inline constexpr const char* kGuardNames[] = {
     "none",          "retries_left", "retries_exhausted", "modalities_ok", "modalities_bad", "trajectory_ok",
     "trajectory_bad", "policy_approve", "policy_deny",    "policy_ask",    "held",           "restart_left",
-    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted"};
+    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted", "others_at_rest"};
 inline constexpr const char* kDestNames[] = {"none", "others"};
 inline constexpr const char* kTimerOpNames[] = {"keep",     "stop",      "reply",    "plan",   "approach",
                                                 "docked",   "disengage", "operator", "restart"};
