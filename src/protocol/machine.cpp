@@ -545,7 +545,9 @@ void Machine::sendFor(const Transition& r, const Message* trig) noexcept {
       msg.body = OperatorCommand{a};
       break;
     }
-    case MsgType::kSvApproval: msg.body = SvApproval{trig != nullptr ? trig->type() : MsgType::kNone, params_.sv}; break;
+    case MsgType::kSvApproval:
+      msg.body = SvApproval{trig != nullptr ? trig->type() : MsgType::kNone, params_.sv};
+      break;
     case MsgType::kSvDenial: {
       Reason why = ctx;
       if (forced_ == Forced::kDeny) why = Reason::kOperator;

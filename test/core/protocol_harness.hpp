@@ -106,10 +106,10 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
   std::array<Machine, kPartyCount>& m = *machines;
   auto link_owner = std::make_unique<LossyLink>();
   LossyLink& link = *link_owner;
-  (void)m[0].configure(Party::kDs, s.params);
-  (void)m[1].configure(Party::kTauv, s.params);
-  (void)m[2].configure(Party::kSv, s.params);
-  (void)link.configure(s.link, s.seed);
+  // A script with bad parameters runs nothing and so never settles: the caller sees it fail.
+  if (!m[0].configure(Party::kDs, s.params) || !m[1].configure(Party::kTauv, s.params) ||
+      !m[2].configure(Party::kSv, s.params) || !link.configure(s.link, s.seed))
+    return res;
   if (s.outage_until_s > s.outage_from_s) link.setOutage(s.outage_from_s, s.outage_until_s);
 
   std::array<State, kPartyCount> last{State::kIdle, State::kIdle, State::kIdle};
@@ -217,7 +217,8 @@ inline RunResult run(const Script& s, bool record = true, bool record_messages =
     // keeps resending what is unacknowledged (link_lost_s) plus one resend interval.
     // A resting machine's timer (the operator timeout of kAwaitOperator) may still move it;
     // all three waiting for the operator is an end of its own.
-    quiet_steps = (all_resting && (!timers || (all_await && s.settle_in_await_operator)) && link.inFlight() == 0) ? quiet_steps + 1 : 0;
+    const bool quiet = all_resting && (!timers || (all_await && s.settle_in_await_operator)) && link.inFlight() == 0;
+    quiet_steps = quiet ? quiet_steps + 1 : 0;
     if (quiet_steps * s.dt_s > s.params.link_lost_s + 2.0 * s.params.resend_min_interval_s &&
         !(s.second_docking && !second && m[pi(Party::kTauv)].state() == State::kDone) &&
         !operator_will_act()) {
@@ -263,7 +264,9 @@ inline Script randomScript(std::uint64_t seed, bool with_outage = false) {
   p.link_lost_s = 60.0;
   p.resend_min_interval_s = 10.0;
   const double pol = u();
-  p.failure_policy = pol < 0.4 ? FailurePolicy::kAutoRestart : pol < 0.7 ? FailurePolicy::kReportAndWait : FailurePolicy::kLoiter;
+  p.failure_policy = pol < 0.4   ? FailurePolicy::kAutoRestart
+                     : pol < 0.7 ? FailurePolicy::kReportAndWait
+                                 : FailurePolicy::kLoiter;
   p.max_restarts = static_cast<int>(3 * u());
   p.link_lost_state = u() < 0.5 ? LinkLostState::kLoiter : LinkLostState::kAwaitOperator;
   for (MsgType t : {MsgType::kDockingRequest, MsgType::kModalities, MsgType::kAccept, MsgType::kTrajectory,

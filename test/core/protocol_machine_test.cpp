@@ -767,7 +767,8 @@ TEST_P(ProtocolBadParams, ValidateNamesTheField) {
 INSTANTIATE_TEST_SUITE_P(
     EveryField, ProtocolBadParams,
     ::testing::Values(
-        BadParam{"reply", [](ProtocolParams& p) { p.reply_timeout_s = 0.0; }, "reply_timeout_s must be in (0, 86400] s"},
+        BadParam{"reply", [](ProtocolParams& p) { p.reply_timeout_s = 0.0; },
+                 "reply_timeout_s must be in (0, 86400] s, got 0"},
         BadParam{"reply_nan", [](ProtocolParams& p) { p.reply_timeout_s = std::nan(""); }, "reply_timeout_s"},
         BadParam{"retries", [](ProtocolParams& p) { p.max_retries = -1; }, "max_retries must be in [0, 100]"},
         BadParam{"plan", [](ProtocolParams& p) { p.plan_timeout_s = -1.0; }, "plan_timeout_s"},

@@ -158,7 +158,8 @@ bool rarelyReached(const Transition& r) {
   const bool resting_joins = (r.party == Party::kDs || r.party == Party::kSv) &&
                              (r.guard == Guard::kNewerAttempt || r.guard == Guard::kEndedAborted ||
                               (r.trigger == Trigger::kRxDockingRequest &&
-                               (r.from == State::kLoiter || r.from == State::kAwaitOperator || r.from == State::kDone)));
+                               (r.from == State::kLoiter || r.from == State::kAwaitOperator ||
+                                r.from == State::kDone)));
   const bool tauv_relabel = r.party == Party::kTauv && r.guard == Guard::kEndedAborted;
   const bool overtaken = r.trigger == Trigger::kRxDisengaged && r.guard == Guard::kNone &&
                          r.from != State::kDisengaging;

@@ -124,7 +124,8 @@ TEST(ProtocolTable, RetriesAreBoundedWhereverTheyAreOffered) {
     EXPECT_EQ(r.to, r.from);
     bool exhausted = false;
     for (const Transition& q : kTransitions)
-      if (q.party == r.party && q.from == r.from && q.trigger == Trigger::kTimeout && q.guard == Guard::kRetriesExhausted)
+      if (q.party == r.party && q.from == r.from && q.trigger == Trigger::kTimeout &&
+          q.guard == Guard::kRetriesExhausted)
         exhausted = q.to != q.from;
     EXPECT_TRUE(exhausted) << toString(r.party) << " " << toString(r.from);
   }

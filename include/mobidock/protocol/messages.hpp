@@ -244,8 +244,9 @@ constexpr bool needsSvApproval(MsgType t) noexcept {
 /// One name table per enum (used by toString, the docs generator and the Promela generator).
 inline constexpr const char* kPartyNames[] = {"ds", "tauv", "sv"};
 inline constexpr const char* kMsgTypeNames[] = {
-    "none",   "docking_request", "modalities", "accept",    "reject",   "trajectory",       "trajectory_ack", "approach_start",
-    "heartbeat", "docked",       "disengage",  "disengaged", "cancel",  "operator_command", "sv_approval",    "sv_denial"};
+    "none",      "docking_request", "modalities", "accept",     "reject", "trajectory",
+    "trajectory_ack", "approach_start", "heartbeat", "docked",  "disengage", "disengaged",
+    "cancel",    "operator_command", "sv_approval", "sv_denial"};
 inline constexpr const char* kReasonNames[] = {
     "none",           "operator",          "operator_timeout", "tether",           "border",        "mission_site",
     "no_path",        "modalities_out_of_range", "trajectory_infeasible", "planning_timeout", "reply_timeout",

@@ -532,7 +532,8 @@ inline constexpr const char* kGateNames[] = {"none", "sv_approval"};
 inline constexpr const char* kGuardNames[] = {
     "none",          "retries_left", "retries_exhausted", "modalities_ok", "modalities_bad", "trajectory_ok",
     "trajectory_bad", "policy_approve", "policy_deny",    "policy_ask",    "held",           "restart_left",
-    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted", "others_at_rest"};
+    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted",
+    "others_at_rest"};
 inline constexpr const char* kDestNames[] = {"none", "others"};
 inline constexpr const char* kTimerOpNames[] = {"keep",     "stop",      "reply",    "plan",   "approach",
                                                 "docked",   "disengage", "operator", "restart"};
