@@ -75,6 +75,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   est.set("reinits", static_cast<std::int64_t>(r.filter.reinits));
   est.set("lost_events", static_cast<std::int64_t>(r.filter.lost_events));
   est.set("gap_resets", static_cast<std::int64_t>(r.filter.gap_resets));
+  est.set("time_restarts", static_cast<std::int64_t>(r.filter.time_restarts));
   est.set("plan_stopped_s", r.filter.plan_stopped_s);
   for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
     io::JsonSummary c;
@@ -84,6 +85,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
     c.set("non_finite", static_cast<std::int64_t>(r.filter.non_finite[k]));
     c.set("no_ds_pose", static_cast<std::int64_t>(r.filter.no_ds_pose[k]));
     c.set("from_future", static_cast<std::int64_t>(r.filter.from_future[k]));
+    c.set("deferred", static_cast<std::int64_t>(r.filter.deferred[k]));
     est.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
   }
   j.setObject("estimation", est);

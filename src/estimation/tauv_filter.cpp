@@ -22,6 +22,8 @@ const char* toString(FuseStatus s) {
     case FuseStatus::kFromFuture: return "from_future";
     case FuseStatus::kTimeOutOfRange: return "time_out_of_range";
     case FuseStatus::kReinitialised: return "reinitialised";
+    case FuseStatus::kRestarted: return "restarted";
+    case FuseStatus::kDeferred: return "deferred";
   }
   return "unknown";
 }
@@ -108,13 +110,15 @@ int dsPoseCapacity(const TauvFilterParams& p) { return static_cast<int>(std::cei
 
 struct TauvFilter::Impl {
   explicit Impl(const TauvFilterParams& params)
-      : p(params), snaps(params.log_capacity), log(params.log_capacity), ds(dsPoseCapacity(params)) {}
+      : p(params), snaps(params.log_capacity), log(params.log_capacity), ds(dsPoseCapacity(params)), deferred(kDeferredCapacity) {}
   TauvFilterParams p;
   const geo::LocalTangentPlane* ltp = nullptr;
   Ukf<TauvState, 12> ukf;
   Ring<Snapshot> snaps;
   Ring<Measurement> log;
   Ring<DsPose> ds;
+  Ring<Measurement> deferred;                         // relative fixes waiting for their DS pose
+  std::array<Measurement, kMaxReleasedPerCall> released;  // scratch of releaseDeferred()
   std::array<double, 10> gate{};  // by measurement dimension
   int max_predict_steps = 1;      // per advance(): the stated bound
   Vec3 water_current = Vec3::Zero();
@@ -148,6 +152,7 @@ Status TauvFilterParams::validate() const {
                           pos("plan_depth_sigma_m", plan_depth_sigma_m, 1e4), range("ds_position_sigma_m", ds_position_sigma_m, 0.0, 100.0, false),
                           pos("max_gap_s", max_gap_s, 600.0), range("future_tolerance_s", future_tolerance_s, 0.0, 10.0, false),
                           range("ds_nav_rate_hz", ds_nav_rate_hz, 0.0, 1000.0, true), pos("coast_after_s", coast_after_s, 3600.0),
+                          range("ds_pose_window_s", ds_pose_window_s, 0.0, 2.0, false),
                           range("lost_after_s", lost_after_s, coast_after_s, 3600.0, false),
                           pos("recovery_after_s", recovery_after_s, 3600.0), pos("recovery_speed_sigma_mps", recovery_speed_sigma_mps, 100.0),
                           pos("marker_recovery_after_s", marker_recovery_after_s, 3600.0)}) {
@@ -197,7 +202,7 @@ Status TauvFilter::configure(const TauvFilterParams& p, const geo::LocalTangentP
   plan_active_ = p.plan_rate_hz > 0.0;
   plan_gated_run_ = fixes_since_init_ = gated_run_ = marker_gated_run_ = 0;
   last_marker_now_ = t_;
-  lost_ = reported_lost_ = false;
+  lost_ = reported_lost_ = unconfirmed_ = false;
   counters_ = FilterCounters{};
   configured_ = true;
   snapshot();
@@ -254,7 +259,7 @@ void TauvFilter::advance(double t) noexcept {
 std::optional<geo::Pose> TauvFilter::dsPoseAt(double t) const noexcept {
   const Ring<DsPose>& d = impl_->ds;
   if (d.size() == 0) return std::nullopt;
-  if (t <= d[0].t) return d[0].t - t < 0.5 ? std::optional<geo::Pose>(d[0].pose) : std::nullopt;
+  if (t <= d[0].t) return d[0].t - t <= impl_->p.ds_pose_window_s ? std::optional<geo::Pose>(d[0].pose) : std::nullopt;
   // Binary search (the poses are in time order): the last i with d[i].t <= t.
   int lo = 0, hi = d.size() - 1;
   while (lo < hi) {
@@ -266,7 +271,9 @@ std::optional<geo::Pose> TauvFilter::dsPoseAt(double t) const noexcept {
     }
   }
   const int i = lo;
-  if (i + 1 == d.size()) return t - d[i].t < 0.5 ? std::optional<geo::Pose>(d[i].pose) : std::nullopt;
+  // After the newest pose: unknown (the filter defers such a fix; holding the newest pose would
+  // be off by the DS's speed times the gap).
+  if (i + 1 == d.size()) return t == d[i].t ? std::optional<geo::Pose>(d[i].pose) : std::nullopt;
   const double a = (t - d[i].t) / std::max(d[i + 1].t - d[i].t, 1e-9);
   geo::Pose out;
   out.position = (1 - a) * d[i].pose.position + a * d[i + 1].pose.position;
@@ -400,6 +407,8 @@ FuseStatus TauvFilter::count(MeasurementKind kind, FuseStatus s) noexcept {
     case FuseStatus::kFromFuture: ++counters_.from_future[k]; break;
     case FuseStatus::kTimeOutOfRange: ++counters_.time_out_of_range; break;
     case FuseStatus::kReinitialised: ++counters_.gated[k]; ++counters_.reinits; break;
+    case FuseStatus::kRestarted: ++counters_.too_old[k]; ++counters_.reinits; ++counters_.time_restarts; break;
+    case FuseStatus::kDeferred: ++counters_.deferred[k]; break;
     case FuseStatus::kStored:
     case FuseStatus::kNotConfigured: break;
   }
@@ -421,14 +430,19 @@ void TauvFilter::setWaterCurrent(const Vec3& current_local) noexcept {
   if (configured_ && current_local.allFinite()) impl_->water_current = current_local;
 }
 
-TrackStatus TauvFilter::trackStatus() noexcept {
-  if (!configured_) return TrackStatus::kLost;
+bool TauvFilter::lostNow() const noexcept {
   const TauvFilterParams& p = impl_->p;
   const double since = now_ - last_fix_now_;
+  return lost_ || since > p.lost_after_s || (gated_run_ >= p.recovery_min_gated && since >= p.recovery_after_s);
+}
+
+TrackStatus TauvFilter::trackStatus() noexcept {
+  if (!configured_) return TrackStatus::kLost;
   TrackStatus s = TrackStatus::kTracking;
-  if (lost_ || since > p.lost_after_s || (gated_run_ >= p.recovery_min_gated && since >= p.recovery_after_s)) {
+  if (lostNow()) {
     s = TrackStatus::kLost;
-  } else if (since > p.coast_after_s) {
+  } else if (unconfirmed_ || now_ - last_fix_now_ > impl_->p.coast_after_s) {
+    // A re-initialisation is one fix's guess: coasting until a fix agrees with it.
     s = TrackStatus::kCoasting;
   }
   if (s == TrackStatus::kLost && !reported_lost_) ++counters_.lost_events;
@@ -453,6 +467,7 @@ void TauvFilter::restart(const TauvState& x, const Mat12& P, double t_valid) noe
   fixes_since_init_ = gated_run_ = marker_gated_run_ = 0;
   im.have_first_gated = false;
   lost_ = false;
+  unconfirmed_ = true;
 }
 
 // The gap is not integrated (that is what bounds the step): the estimate moves on at its own
@@ -574,6 +589,28 @@ bool TauvFilter::reinitialiseFrom(const Measurement& m) noexcept {
   return true;
 }
 
+// Lost, and a fix older than the history: the filter's clock ran ahead of the fixes (a
+// far-future predictTo() or now). The fix's time and the caller's now are the evidence: go back
+// to them and start over from the fix. The DS poses stay (they carry their own times), except
+// any later than the new now.
+FuseStatus TauvFilter::restartInTime(const Measurement& m, double t_now_s) noexcept {
+  Impl& im = *impl_;
+  if (!isFix(m.kind)) return FuseStatus::kTooOld;
+  const double t_old = t_, now_old = now_;
+  t_ = m.t_valid_s;
+  now_ = std::max(t_now_s, m.t_valid_s);
+  im.have_first_gated = false;  // from the run before the jump
+  if (!reinitialiseFrom(m)) {
+    t_ = t_old;
+    now_ = now_old;
+    return FuseStatus::kTooOld;
+  }
+  const double keep_until = now_ + im.p.future_tolerance_s;
+  while (im.ds.size() > 0 && im.ds[im.ds.size() - 1].t > keep_until) im.ds.truncate(im.ds.size() - 1);  // at most its capacity
+  next_plan_t_ = t_;
+  return FuseStatus::kRestarted;
+}
+
 FuseStatus TauvFilter::fuse(const Measurement& m) noexcept { return fuse(m, now_); }
 
 FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
@@ -587,10 +624,48 @@ FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
     // Keep the DS poses in time order (they arrive in order; an old one is dropped).
     if (im.ds.size() > 0 && m.t_valid_s <= im.ds[im.ds.size() - 1].t) return FuseStatus::kStored;
     im.ds.pushBack(DsPose{m.t_valid_s, m.pose});
+    releaseDeferred();
     return FuseStatus::kStored;
   }
+  const bool relative = m.kind == MeasurementKind::kUsblRelative || m.kind == MeasurementKind::kMarker;
+  if (relative && m.t_valid_s >= t_ - im.p.history_s && !(im.ds.size() > 0 && m.t_valid_s <= im.ds[im.ds.size() - 1].t)) {
+    // Valid after the newest DS pose: wait for the pose at its time (then it is a late fix).
+    if (im.deferred.size() == im.deferred.capacity()) {
+      count(im.deferred[0].kind, FuseStatus::kNoDsPose);
+      im.deferred.popFront();
+    }
+    im.deferred.pushBack(m);
+    return count(m.kind, FuseStatus::kDeferred);
+  }
+  return count(m.kind, fuseAt(m, t_now_s));
+}
+
+// Fuses deferred fixes whose DS pose is now stored (at most kMaxReleasedPerCall, the rest on
+// later calls) and drops those older than the history (no_ds_pose): one scan of at most
+// kDeferredCapacity entries.
+void TauvFilter::releaseDeferred() noexcept {
+  Impl& im = *impl_;
+  if (im.deferred.size() == 0) return;
+  const double newest = im.ds.size() > 0 ? im.ds[im.ds.size() - 1].t : -kMaxTimeS * 2.0;
+  int n = 0, w = 0;
+  for (int i = 0; i < im.deferred.size(); ++i) {
+    const Measurement m = im.deferred[i];
+    if (m.t_valid_s < t_ - im.p.history_s) {
+      count(m.kind, FuseStatus::kNoDsPose);
+    } else if (m.t_valid_s <= newest && n < kMaxReleasedPerCall) {
+      im.released[n++] = m;
+    } else {
+      im.deferred[w++] = m;
+    }
+  }
+  im.deferred.truncate(w);
+  for (int i = 0; i < n; ++i) count(im.released[i].kind, fuseAt(im.released[i], now_));
+}
+
+FuseStatus TauvFilter::fuseAt(const Measurement& m, double t_now_s) noexcept {
+  Impl& im = *impl_;
   if (m.t_valid_s - t_ > im.p.max_gap_s) gapReset(m.t_valid_s);  // not integrated: see gapReset
-  if (m.t_valid_s < t_ - im.p.history_s) return count(m.kind, FuseStatus::kTooOld);
+  if (m.t_valid_s < t_ - im.p.history_s) return lostNow() ? restartInTime(m, t_now_s) : FuseStatus::kTooOld;
   // Keep the log inside the window.
   while (im.log.size() > 0 && im.log[0].t_valid_s < t_ - im.p.history_s) im.log.popFront();
 
@@ -609,7 +684,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
         break;
       }
     }
-    if (si < 0) return count(m.kind, FuseStatus::kTooOld);
+    if (si < 0) return lostNow() ? restartInTime(m, t_now_s) : FuseStatus::kTooOld;
     ++counters_.replays;
     const double t_end = t_;
     const Snapshot start = im.snaps[si];
@@ -650,7 +725,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
       ++fixes_since_init_;
       gated_run_ = 0;
       im.have_first_gated = false;
-      lost_ = false;
+      lost_ = unconfirmed_ = false;
     } else if (result == FuseStatus::kRejectedByGate) {
       ++gated_run_;
       Vec3 pos;
@@ -675,7 +750,7 @@ FuseStatus TauvFilter::fuse(const Measurement& m, double t_now_s) noexcept {
       }
     }
   }
-  return count(m.kind, result);
+  return result;
 }
 
 PredictStatus TauvFilter::predictTo(double t_s) noexcept {
@@ -690,6 +765,7 @@ PredictStatus TauvFilter::predictTo(double t_s) noexcept {
   if (t_s - t_ > p.max_gap_s) {
     gapReset(t_s);
     next_plan_t_ = t_s;
+    releaseDeferred();  // drops those the reset left older than the history
     return PredictStatus::kGapReset;
   }
   if (plan_active_) {
@@ -710,6 +786,7 @@ PredictStatus TauvFilter::predictTo(double t_s) noexcept {
     advance(t_s);
     snapshot();
   }
+  releaseDeferred();  // fixes whose DS pose came, and those now older than the history
   return PredictStatus::kOk;
 }
 

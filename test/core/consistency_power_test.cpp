@@ -9,6 +9,8 @@
 // the test shows that the bounds tell the two apart, not merely that a statistic moved.
 #include "mobidock/estimation/tauv_filter.hpp"
 
+#include "filter_fixtures.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -21,23 +23,11 @@
 namespace mobidock::estimation {
 namespace {
 
-constexpr double kDt = 0.1;
-const geo::GeodeticPoint kOrigin{53.5, 8.1, 0.0};
+using fixtures::kDt;
+using fixtures::kOrigin;
 
-// As baseParams() of tauv_filter_test.cpp (copied: that file is not a library).
-TauvFilterParams nominalParams() {
-  TauvFilterParams p;
-  p.ds_usbl.position = Vec3(0.4, 0, -0.35);
-  p.ds_camera.position = Vec3(0.15, 0, -0.35);
-  p.ds_camera.orientation = geo::quatFromRpy(geo::kPi, 0, 0);
-  p.tauv_transponder = Vec3(0.45, 0, 0.09);
-  p.tauv_marker.position = Vec3(0.15, 0, 0.0955);
-  p.plan.start = Vec3(0, 0, -20);
-  p.plan.speed_mps = 0.5;
-  p.plan_rate_hz = 0.0;
-  p.init_position_sigma_m = 2.0;
-  return p;
-}
+// The consistency test's parameters (tauv_filter_test.cpp, FilterConsistency).
+TauvFilterParams nominalParams() { return fixtures::baseParams(); }
 
 struct Campaign {
   int runs = 60;
@@ -83,11 +73,7 @@ Stats monteCarlo(const TauvFilterParams& filter_params, const Campaign& cam) {
       x = TauvState::plus(TauvState::propagate(x, kDt), Lq * normal12());
       const double t = k * kDt;
       f.predictTo(t);
-      Measurement ds;
-      ds.kind = MeasurementKind::kDsNavigation;
-      ds.t_valid_s = t;
-      ds.pose.position = x.p + Vec3(0.1, -0.1, 1.5);
-      ds.pose.orientation = x.q;
+      const Measurement ds = fixtures::dsAbove(x, t);
       f.fuse(ds);
       auto add = [&](const Measurement& m, int dof) {
         const FuseStatus s = f.fuse(m);
@@ -98,34 +84,12 @@ Stats monteCarlo(const TauvFilterParams& filter_params, const Campaign& cam) {
           st.nis_dof[kind] = dof;
         }
       };
-      if (k % 20 == 0) {
-        Measurement m;
-        m.kind = MeasurementKind::kTelemetry;
-        m.t_valid_s = t;
-        m.position_sigma_m = 0.5;
-        m.velocity_sigma_mps = 0.02;
-        m.angle_sigma_rad = 0.01;
-        m.geodetic = ltp.toGeodetic(x.p + 0.5 * Vec3(n(rng), n(rng), n(rng)));
-        m.velocity = x.v + 0.02 * Vec3(n(rng), n(rng), n(rng));
-        m.pose.orientation = expRotation(0.01 * Vec3(n(rng), n(rng), n(rng))) * x.q;
-        add(m, 9);
-      }
+      if (k % 20 == 0) add(fixtures::telemetryOf(x, t, ltp, rng, n), 9);
       if (k % 10 == 0) {
-        const geo::Pose usbl = ds.pose * truth_params.ds_usbl;
-        const Vec3 rel = usbl.inverse().transformPoint(x.p + x.q * truth_params.tauv_transponder);
-        Measurement m;
-        m.kind = MeasurementKind::kUsblRelative;
-        m.t_valid_s = t;
-        m.position_sigma_m = 0.1;
-        m.angle_sigma_rad = 0.01;
-        const Vec3 rel_n = rel + 0.02 * Vec3(n(rng), n(rng), n(rng));
         // An outlier's range error of 0.6-1.2 m puts its NIS between the nominal gate
         // (chi2_3 at 0.999, 16.3) and the loosest one the parameter allows (about 95).
-        const double outlier = u(rng) < cam.usbl_outlier_rate ? (u(rng) < 0.5 ? -1.0 : 1.0) * (0.6 + 0.6 * u(rng)) : 0.0;
-        m.range_m = rel_n.norm() + 0.1 * n(rng) + outlier;
-        m.azimuth_rad = std::atan2(rel_n.y(), rel_n.x()) + 0.01 * n(rng);
-        m.elevation_rad = std::atan2(rel_n.z(), std::hypot(rel_n.x(), rel_n.y())) + 0.01 * n(rng);
-        add(m, 3);
+        const auto outlier = [&] { return u(rng) < cam.usbl_outlier_rate ? (u(rng) < 0.5 ? -1.0 : 1.0) * (0.6 + 0.6 * u(rng)) : 0.0; };
+        add(fixtures::usblOf(x, ds.pose, truth_params, t, rng, n, outlier), 3);
       }
       if (cp < 3 && k == checkpoints[cp]) {
         const Vec12 e = TauvState::minus(x, f.state());
@@ -149,7 +113,7 @@ Verdict judge(const Stats& st, int runs, const char* name) {
   int checks = static_cast<int>(st.anees.size());
   for (long c : st.nis_count) checks += c > 0;
   const double tail = 0.05 / checks / 2.0;
-  const double lo = chiSquareQuantile(tail, 12 * runs) / runs, hi = chiSquareQuantile(1.0 - tail, 12 * runs) / runs;
+  const auto [lo, hi] = fixtures::meanChiSquareBounds(tail, 12, runs);
   char buf[200];
   for (double a : st.anees) {
     v.anees_low |= a <= lo;
@@ -161,7 +125,7 @@ Verdict judge(const Stats& st, int runs, const char* name) {
     const long c = st.nis_count[k];
     if (c == 0) continue;
     const double mean = st.nis_sum[k] / c;
-    const double nlo = chiSquareQuantile(tail, st.nis_dof[k] * c) / c, nhi = chiSquareQuantile(1.0 - tail, st.nis_dof[k] * c) / c;
+    const auto [nlo, nhi] = fixtures::meanChiSquareBounds(tail, st.nis_dof[k], c);
     v.nis_low |= mean <= nlo;
     v.nis_high |= mean >= nhi;
     std::snprintf(buf, sizeof buf, "%s: %s mean NIS %.3f in [%.3f, %.3f] over %ld\n", name,

@@ -44,29 +44,38 @@ TEST(PaperDefaultWaypoints, AreTheDocumentedApproach) {
   EXPECT_EQ(g.waypoints[2].law, guidance::LawType::kMpc);
 }
 
-// The DS pose at a measurement's time of validity: linear between stored poses, the nearest
-// stored pose up to 0.5 s outside them (tauv_filter.cpp, dsPoseAt), nothing beyond.
-TEST(DsPoseAt, InterpolatesInsideAndHoldsHalfASecondOutside) {
+// The DS pose at a measurement's time of validity: linear between stored poses, the newest
+// pose at its own time only (a fix valid after it is deferred: tauv_filter.cpp, fuse), the
+// first pose up to ds_pose_window_s (0.5 s by default) before it, nothing beyond.
+TEST(DsPoseAt, InterpolatesInsideHoldsTheWindowBeforeAndNothingAfter) {
   const geo::LocalTangentPlane ltp(geo::GeodeticPoint{53.5, 8.1, 0.0});
-  estimation::TauvFilterParams p;
-  p.plan_rate_hz = 0.0;
-  estimation::TauvFilter f;
-  ASSERT_TRUE(f.configure(p, ltp));
-  f.predictTo(2.0);
-  for (double t : {1.0, 2.0}) {
-    estimation::Measurement m;
-    m.kind = estimation::MeasurementKind::kDsNavigation;
-    m.t_valid_s = t;
-    m.pose.position = Vec3(4.0 * (t - 1.0), 0, -10);
-    ASSERT_EQ(f.fuse(m), estimation::FuseStatus::kStored);
+  for (const double window : {0.5, 0.2}) {
+    estimation::TauvFilterParams p;
+    p.plan_rate_hz = 0.0;
+    p.ds_pose_window_s = window;
+    estimation::TauvFilter f;
+    ASSERT_TRUE(f.configure(p, ltp));
+    f.predictTo(2.0);
+    for (double t : {1.0, 2.0}) {
+      estimation::Measurement m;
+      m.kind = estimation::MeasurementKind::kDsNavigation;
+      m.t_valid_s = t;
+      m.pose.position = Vec3(4.0 * (t - 1.0), 0, -10);
+      ASSERT_EQ(f.fuse(m), estimation::FuseStatus::kStored);
+    }
+    auto x = [&](double t) { return f.dsPoseAt(t)->position.x(); };
+    EXPECT_NEAR(x(1.25), 1.0, 1e-12);
+    EXPECT_NEAR(x(1.5), 2.0, 1e-12);
+    EXPECT_EQ(x(2.0), 4.0) << "at the newest pose's time: that pose";
+    EXPECT_EQ(x(1.0 - 0.15), 0.0) << "0.15 s before the first pose: the first pose";
+    EXPECT_EQ(x(1.0 - window), 0.0) << "the window's edge is inside";
+    EXPECT_FALSE(f.dsPoseAt(1.0 - window - 0.05).has_value()) << "0.05 s beyond the window";
+    EXPECT_FALSE(f.dsPoseAt(2.0 + 1e-6).has_value()) << "after the newest pose: unknown";
   }
-  auto x = [&](double t) { return f.dsPoseAt(t)->position.x(); };
-  EXPECT_NEAR(x(1.25), 1.0, 1e-12);
-  EXPECT_NEAR(x(1.5), 2.0, 1e-12);
-  EXPECT_EQ(x(0.75), 0.0) << "0.25 s before the first pose: the first pose";
-  EXPECT_FALSE(f.dsPoseAt(0.4).has_value()) << "0.6 s before the first pose";
-  EXPECT_EQ(x(2.25), 4.0) << "0.25 s after the last pose: the last pose";
-  EXPECT_FALSE(f.dsPoseAt(2.6).has_value()) << "0.6 s after the last pose";
+  estimation::TauvFilterParams bad;
+  bad.ds_pose_window_s = 2.5;
+  const Status s = estimation::TauvFilter().configure(bad, ltp);
+  EXPECT_NE(s.message().find("filter.ds_pose_window_s"), std::string::npos) << s.message();
 }
 
 // reset() (called by configure()) touches the laws of the configured waypoints only: with

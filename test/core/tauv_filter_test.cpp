@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/estimation/tauv_filter.hpp"
 
+#include "filter_fixtures.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -12,22 +14,9 @@
 namespace mobidock::estimation {
 namespace {
 
-constexpr double kDt = 0.1;
-const geo::GeodeticPoint kOrigin{53.5, 8.1, 0.0};
-
-TauvFilterParams baseParams() {
-  TauvFilterParams p;
-  p.ds_usbl.position = Vec3(0.4, 0, -0.35);
-  p.ds_camera.position = Vec3(0.15, 0, -0.35);
-  p.ds_camera.orientation = geo::quatFromRpy(geo::kPi, 0, 0);  // looking down
-  p.tauv_transponder = Vec3(0.45, 0, 0.09);
-  p.tauv_marker.position = Vec3(0.15, 0, 0.0955);
-  p.plan.start = Vec3(0, 0, -20);
-  p.plan.speed_mps = 0.5;
-  p.plan_rate_hz = 0.0;  // consistency runs: the truth does not follow a plan exactly
-  p.init_position_sigma_m = 2.0;
-  return p;
-}
+using fixtures::baseParams;
+using fixtures::kDt;
+using fixtures::kOrigin;
 
 // The truth follows the filter's own process model with its process noise, so a consistent
 // filter's NEES is chi-square(12) distributed.
@@ -82,11 +71,7 @@ Consistency monteCarlo(const Mix& mix, int runs, int seed0) {
       const double t = k * kDt;
       f.predictTo(t);
       // The DS rides 1.5 m above the TAUV (markers visible), with an exact pose.
-      Measurement ds;
-      ds.kind = MeasurementKind::kDsNavigation;
-      ds.t_valid_s = t;
-      ds.pose.position = truth.x.p + Vec3(0.1, -0.1, 1.5);
-      ds.pose.orientation = truth.x.q;
+      const Measurement ds = fixtures::dsAbove(truth.x, t);
       f.fuse(ds);
       auto add = [&](Measurement m, int dof) {
         const FuseStatus s = f.fuse(m);
@@ -97,34 +82,8 @@ Consistency monteCarlo(const Mix& mix, int runs, int seed0) {
           c.nis_dof[kind] = dof;
         }
       };
-      if (mix.telemetry && k % 20 == 0) {
-        Measurement m;
-        m.kind = MeasurementKind::kTelemetry;
-        m.t_valid_s = t;
-        m.position_sigma_m = 0.5;
-        m.velocity_sigma_mps = 0.02;
-        m.angle_sigma_rad = 0.01;
-        m.geodetic = ltp.toGeodetic(truth.x.p + 0.5 * Vec3(n(rng), n(rng), n(rng)));
-        m.velocity = truth.x.v + 0.02 * Vec3(n(rng), n(rng), n(rng));
-        m.pose.orientation = expRotation(0.01 * Vec3(n(rng), n(rng), n(rng))) * truth.x.q;
-        add(m, 9);
-      }
-      if (mix.usbl && k % 10 == 0) {
-        const geo::Pose usbl = ds.pose * p.ds_usbl;
-        const Vec3 rel = usbl.inverse().transformPoint(truth.x.p + truth.x.q * p.tauv_transponder);
-        Measurement m;
-        m.kind = MeasurementKind::kUsblRelative;
-        m.t_valid_s = t;
-        m.position_sigma_m = 0.1;
-        m.angle_sigma_rad = 0.01;
-        // The filter folds 2 cm of DS position uncertainty into the fix; add it as a DS
-        // position error, then measure range and bearings with their own noise.
-        const Vec3 rel_n = rel + 0.02 * Vec3(n(rng), n(rng), n(rng));
-        m.range_m = rel_n.norm() + 0.1 * n(rng);
-        m.azimuth_rad = std::atan2(rel_n.y(), rel_n.x()) + 0.01 * n(rng);
-        m.elevation_rad = std::atan2(rel_n.z(), std::hypot(rel_n.x(), rel_n.y())) + 0.01 * n(rng);
-        add(m, 3);
-      }
+      if (mix.telemetry && k % 20 == 0) add(fixtures::telemetryOf(truth.x, t, ltp, rng, n), 9);
+      if (mix.usbl && k % 10 == 0) add(fixtures::usblOf(truth.x, ds.pose, p, t, rng, n, [] { return 0.0; }), 3);
       if (mix.marker) {
         const geo::Pose tauv{truth.x.p, truth.x.q};
         const geo::Pose rel = (ds.pose * p.ds_camera).inverse() * tauv * p.tauv_marker;
@@ -170,7 +129,7 @@ TEST_P(FilterConsistency, AverageNeesAndNisInsideTheChiSquareBounds) {
   int checks = static_cast<int>(c.anees.size());
   for (long n : c.nis_count) checks += n > 0;
   const double tail = 0.05 / checks / 2.0;
-  const double lo = chiSquareQuantile(tail, 12 * kRuns) / kRuns, hi = chiSquareQuantile(1.0 - tail, 12 * kRuns) / kRuns;
+  const auto [lo, hi] = fixtures::meanChiSquareBounds(tail, 12, kRuns);
   for (double a : c.anees) {
     std::printf("%s: ANEES %.2f in [%.2f, %.2f]\n", GetParam().name, a, lo, hi);
     EXPECT_GT(a, lo) << GetParam().name << ": filter pessimistic";
@@ -183,7 +142,7 @@ TEST_P(FilterConsistency, AverageNeesAndNisInsideTheChiSquareBounds) {
     ++kinds;
     ASSERT_GT(n, 100);
     const double mean = c.nis_sum[k] / n;
-    const double nlo = chiSquareQuantile(tail, c.nis_dof[k] * n) / n, nhi = chiSquareQuantile(1.0 - tail, c.nis_dof[k] * n) / n;
+    const auto [nlo, nhi] = fixtures::meanChiSquareBounds(tail, c.nis_dof[k], n);
     const char* kind = toString(static_cast<MeasurementKind>(k));
     std::printf("%s: %s mean NIS %.3f in [%.3f, %.3f] over %ld updates\n", GetParam().name, kind, mean, nlo, nhi, n);
     EXPECT_GT(mean, nlo) << GetParam().name << " " << kind;
@@ -241,8 +200,11 @@ struct Scene {
     m.elevation_rad = std::atan2(rel.z(), std::hypot(rel.x(), rel.y())) + 0.01 * n(rng);
     return m;
   }
+  // At whole steps (k kDt, not a running sum), so a fix valid at a step's time finds the DS
+  // pose stored at exactly that time.
   void runTo(double t0, double t1) {
-    for (double t = t0 + kDt; t <= t1 + 1e-9; t += kDt) {
+    for (long k = std::lround(t0 / kDt) + 1; k <= std::lround(t1 / kDt); ++k) {
+      const double t = k * kDt;
       f.predictTo(t);
       f.fuse(dsNav(t));
     }
@@ -369,10 +331,56 @@ TEST(TauvFilter, SvGeographicFixPullsTheEstimateAndIsGatedWhenAbsurd) {
   EXPECT_EQ(s.f.fuse(bad), FuseStatus::kNonFinite);
 }
 
-TEST(TauvFilter, RelativeMeasurementWithoutDsPoseIsNotFused) {
+// A relative fix needs the DS pose at its time: before any is stored it waits for it.
+TEST(TauvFilter, RelativeMeasurementWithoutDsPoseWaitsForIt) {
   Scene s;
   s.f.predictTo(1.0);
-  EXPECT_EQ(s.f.fuse(s.usbl(1.0)), FuseStatus::kNoDsPose);
+  const Measurement fix = s.usbl(1.0);
+  EXPECT_EQ(s.f.fuse(fix), FuseStatus::kDeferred);
+  const int usbl = static_cast<int>(MeasurementKind::kUsblRelative);
+  EXPECT_EQ(s.f.counters().fused[usbl], 0u);
+  s.f.fuse(s.dsNav(0.9), 1.2);
+  EXPECT_EQ(s.f.counters().fused[usbl], 0u) << "a pose before the fix's time does not bracket it";
+  s.f.fuse(s.dsNav(1.0), 1.2);
+  EXPECT_EQ(s.f.counters().fused[usbl], 1u);
+  EXPECT_EQ(s.f.counters().deferred[usbl], 1u);
+  EXPECT_EQ(s.f.counters().no_ds_pose[usbl], 0u);
+  // Never a pose: dropped as no_ds_pose once older than the history.
+  Scene never;
+  never.f.predictTo(1.0);
+  EXPECT_EQ(never.f.fuse(never.usbl(1.0)), FuseStatus::kDeferred);
+  never.f.predictTo(11.0);
+  EXPECT_EQ(never.f.counters().no_ds_pose[usbl], 0u);
+  never.f.predictTo(11.2);
+  EXPECT_EQ(never.f.counters().no_ds_pose[usbl], 1u);
+}
+
+// Review of issue #10 item 6: a fixed 0.5 s window beyond the newest DS pose dropped every
+// relative fix as no_ds_pose when the DS's own navigation was later than the USBL (3 s
+// against 1 s). They wait for the DS pose at their time, then fuse as late fixes: exactly as
+// with the DS navigation on time (the replay is exact).
+TEST(TauvFilter, RelativeFixesWaitForLateDsNavigationAndEqualTheOnTimeResult) {
+  Scene on_time, late;
+  const int usbl = static_cast<int>(MeasurementKind::kUsblRelative);
+  for (int k = 1; k <= 200; ++k) {  // 20 s; a fix per second valid until 15 s, 1 s late
+    const double t = k * kDt;
+    on_time.f.predictTo(t);
+    late.f.predictTo(t);
+    on_time.f.fuse(on_time.dsNav(t), t);
+    if (t >= 3.0 - 1e-9) late.f.fuse(late.dsNav(t - 3.0), t);  // 3 s late
+    if (k % 10 == 0 && t > 1.5 && t < 16.5) {
+      const Measurement fix = on_time.usbl(t - 1.0);
+      ASSERT_EQ(on_time.f.fuse(fix, t), FuseStatus::kFused) << t;
+      ASSERT_EQ(late.f.fuse(fix, t), FuseStatus::kDeferred) << t;
+    }
+  }
+  EXPECT_EQ(late.f.counters().no_ds_pose[usbl], 0u);
+  EXPECT_EQ(late.f.counters().deferred[usbl], 15u);
+  EXPECT_EQ(late.f.counters().fused[usbl], 15u);
+  EXPECT_EQ(on_time.f.counters().fused[usbl], 15u);
+  EXPECT_NEAR(late.f.time(), 20.0, 1e-9);
+  EXPECT_LT(TauvState::minus(on_time.f.state(), late.f.state()).norm(), 1e-9);
+  EXPECT_LT((on_time.f.covariance() - late.f.covariance()).norm(), 1e-9);
 }
 
 TEST(TauvFilter, RejectsBadParameters) {
@@ -498,10 +506,16 @@ TEST(TauvFilterRecovery, PersistentlyGatedFixesReinitialiseFromTelemetry) {
   EXPECT_EQ(s.f.counters().reinits, 0u);
   s.runTo(3.0);
   EXPECT_EQ(s.f.counters().reinits, 1u);
-  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  // One fix's guess: coasting (not tracking) until the next fix agrees with it.
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
   EXPECT_LT((s.f.state().p - s.truthAt(3.0)).norm(), 2.5);
   // Its variance: the telemetry's 0.5 m, predicted 1 s with the velocity's 0.02 m/s.
   EXPECT_NEAR(s.f.covariance()(0, 0), 0.25 + 0.02 * 0.02, 0.002);
+  s.runTo(4.9);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting) << "no fix since the re-initialisation";
+  s.runTo(5.0);  // the next telemetry (valid 4 s) fuses: the guess is confirmed
+  EXPECT_EQ(s.f.counters().reinits, 1u);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
   // Later: a jump of the fixes by 30 m (the estimate is now the wrong one). Gated for
   // recovery_after_s, then lost, then re-initialised from the next telemetry.
   s.runTo(30.0);
@@ -513,8 +527,10 @@ TEST(TauvFilterRecovery, PersistentlyGatedFixesReinitialiseFromTelemetry) {
   EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
   s.runTo(35.0);  // the third gated telemetry, 6 s after the last fused fix
   EXPECT_EQ(s.f.counters().reinits, before + 1);
-  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kCoasting);
   EXPECT_LT((s.f.state().p - s.truthAt(35.0)).norm(), 2.5);
+  s.runTo(37.0);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
   s.runTo(60.0);
   EXPECT_LT((s.f.state().p - s.truthAt(60.0)).norm(), 1.0);
   EXPECT_EQ(s.f.counters().reinits, before + 1);
@@ -662,8 +678,12 @@ TEST(TauvFilterBounds, FutureStampedMeasurementIsRejectedAndCounted) {
   EXPECT_NEAR(s.f.time(), 5.0, 1e-9);
   s.runTo(5.0, 6.0);
   EXPECT_EQ(s.f.fuse(s.usbl(5.5), 6.0), FuseStatus::kFused);
-  // Within future_tolerance_s (0.5 s) of now: accepted (clocks are not exact).
-  EXPECT_EQ(s.f.fuse(s.usbl(6.4), 6.0), FuseStatus::kFused);
+  // Within future_tolerance_s (0.5 s) of now: accepted (clocks are not exact); it waits for
+  // the DS pose at its time, then fuses.
+  EXPECT_EQ(s.f.fuse(s.usbl(6.4), 6.0), FuseStatus::kDeferred);
+  const std::uint32_t fused = s.f.counters().fused[static_cast<int>(MeasurementKind::kUsblRelative)];
+  s.runTo(6.0, 6.4);
+  EXPECT_EQ(s.f.counters().fused[static_cast<int>(MeasurementKind::kUsblRelative)], fused + 1);
   EXPECT_EQ(s.f.counters().too_old[static_cast<int>(MeasurementKind::kUsblRelative)], 0u);
 }
 
@@ -699,6 +719,56 @@ TEST(TauvFilterBounds, DsPoseHistoryCoversTheWindowAtOneKilohertz) {
   EXPECT_NEAR(d->position.z(), s.at(2.0004).p.z() + 8.0, 1e-9);
   EXPECT_EQ(s.f.fuse(s.usbl(2.0), 10.0), FuseStatus::kFused);
   EXPECT_EQ(s.f.counters().no_ds_pose[static_cast<int>(MeasurementKind::kUsblRelative)], 0u);
+}
+
+// Review of item 2: one far-future predictTo() (finite, inside kMaxTimeS) jumped the filter
+// there with a gap reset, after which every real fix was older than the history: too_old for
+// good. Lost with its time ahead, the filter restarts at the first too old fix's time from it
+// (kRestarted), coasts until the next fix agrees, and tracks again.
+TEST(TauvFilterBounds, FarFuturePredictionIsRecoveredFromTheNextFix) {
+  CurrentScene s(0.0);
+  s.runTo(20.0);
+  ASSERT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_EQ(s.f.predictTo(1e6), PredictStatus::kGapReset);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kLost);
+  const int tel = static_cast<int>(MeasurementKind::kTelemetry), usbl = static_cast<int>(MeasurementKind::kUsblRelative);
+  // The run goes on at the real times (CurrentScene::runTo, written out: it starts at f.time()).
+  auto step = [&](int k) {
+    const double t = k * kDt;
+    s.f.fuse(s.dsNav(t), t);
+    std::optional<FuseStatus> r;
+    if (k % 20 == 10) r = s.f.fuse(s.tel(t - 1.0), t);
+    if (k % 10 == 0) s.f.fuse(s.usblFix(t - 1.0), t);
+    s.f.predictTo(t);
+    return r;
+  };
+  for (int k = 201; k < 210; ++k) step(k);
+  EXPECT_EQ(step(210), FuseStatus::kRestarted) << "the telemetry valid at 20 s, arriving at 21 s";
+  EXPECT_EQ(s.f.counters().time_restarts, 1u);
+  EXPECT_NEAR(s.f.time(), 21.0, 1e-9) << "back on the caller's time";
+  EXPECT_LT((s.f.state().p - s.truthAt(21.0)).norm(), 2.5);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking) << "the USBL fix valid at 20 s agreed";
+  const std::uint32_t too_old = s.f.counters().too_old[tel] + s.f.counters().too_old[usbl];
+  for (int k = 211; k <= 400; ++k) step(k);
+  EXPECT_LT((s.f.state().p - s.truthAt(40.0)).norm(), 1.0);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_EQ(s.f.counters().too_old[tel] + s.f.counters().too_old[usbl], too_old) << "no real fix is too old any more";
+  EXPECT_EQ(s.f.counters().time_restarts, 1u);
+  // The future guard works again: now is the caller's time, not 1e6.
+  Measurement future = s.usblFix(40.0);
+  future.t_valid_s = 100.0;
+  EXPECT_EQ(s.f.fuse(future, 40.0), FuseStatus::kFromFuture);
+}
+
+// ... but a filter that is not lost never goes back in time for a stale fix.
+TEST(TauvFilterBounds, AStaleFixNeverRestartsATrackThatIsNotLost) {
+  CurrentScene s(0.0);
+  s.runTo(20.0);
+  ASSERT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
+  EXPECT_EQ(s.f.fuse(s.tel(5.0), 20.0), FuseStatus::kTooOld);
+  EXPECT_EQ(s.f.counters().time_restarts, 0u);
+  EXPECT_NEAR(s.f.time(), 20.0, 1e-9);
+  EXPECT_EQ(s.f.trackStatus(), TrackStatus::kTracking);
 }
 
 // Items 2 and 7: values that passed validation but make no sense are errors naming the key.

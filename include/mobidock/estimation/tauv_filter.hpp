@@ -24,6 +24,12 @@
 ///   Times beyond +-kMaxTimeS, and measurements valid later than the filter's notion of now
 ///   (the latest time given to predictTo() or fuse()) by more than `future_tolerance_s`, are
 ///   rejected with a status and counted.
+/// - **The DS pose of a relative fix** (USBL relative, marker) is interpolated between the
+///   stored DS navigation poses that bracket its time of validity. A fix valid after the newest
+///   DS pose (the DS's own navigation later than the fix's sensor) is deferred (kDeferred,
+///   counted in `deferred`): held, up to kDeferredCapacity of them, until a DS pose at or after
+///   its time is stored, then fused as a late fix (counted again, with its outcome). Before the
+///   first stored pose the first one stands in for `ds_pose_window_s` (start-up).
 /// - **Track status and recovery** (trackStatus()): tracking while position-bearing fixes
 ///   (telemetry, USBL, SV USBL, markers) are fused; coasting after `coast_after_s` without one;
 ///   lost after `lost_after_s` without one, after a gap longer than `max_gap_s`, or when every
@@ -37,7 +43,15 @@
 ///   marker gated for `marker_recovery_after_s` (and `marker_recovery_min_gated` of them)
 ///   while the other fixes still pass (they are 10-50x wider): re-initialise the pose from the
 ///   marker (its sigmas), the velocity kept with `init_speed_sigma_mps`. The history is
-///   cleared; counted in `reinits`.
+///   cleared; counted in `reinits`. A re-initialised track is one fix's guess: it reports
+///   coasting until a fix fuses after the re-initialisation (it agrees with the guess).
+/// - **A clock that ran ahead** (a far-future predictTo() or caller's now, finite and within
+///   kMaxTimeS): every real fix is then older than the history. While the track is lost (a
+///   gap reset did that at once; else lost_after_s without a fix), a fix too old for the
+///   history restarts the filter at the fix's time: the filter's time and now go back to the
+///   fix's validity and the caller's now, DS poses later than that now are dropped, and it
+///   re-initialises from the fix (kReinitialised, counted in `reinits` and `time_restarts`).
+///   A filter that is not lost never goes back in time: a stale fix is dropped as too old.
 /// - **The plan in a current**: the planned speed is through the water, so the pseudo-
 ///   measurement is |v - c| with c the water current given by setWaterCurrent() (zero until
 ///   then). It only stands in for velocity information: it stops for good at the first
@@ -50,7 +64,9 @@
 /// longer than `max_gap_s` is not integrated (the filter jumps, with a reset covariance,
 /// status kGapReset); the plan catches up with at most two pseudo-measurements per call
 /// (missed ones are skipped); a late measurement replays at most `log_capacity` entries; the
-/// DS pose look-up is a binary search over ceil(1.25 history_s ds_nav_rate_hz) + 8 poses.
+/// DS pose look-up is a binary search over ceil(1.25 history_s ds_nav_rate_hz) + 8 poses; a call
+/// fuses at most kMaxReleasedPerCall deferred fixes (each a late fix) after a scan of at most
+/// kDeferredCapacity of them.
 ///
 /// configure() allocates (the history); fuse() and predictTo() are noexcept and allocate
 /// nothing.
@@ -73,12 +89,14 @@ enum class FuseStatus : std::uint8_t {
   kRejectedByGate,
   kNonFinite,         ///< NaN/Inf anywhere, a negative sigma, or an orientation that is not a unit quaternion
   kTooOld,            ///< older than history_s: dropped
-  kNoDsPose,          ///< a relative measurement with no DS pose known at its time
+  kNoDsPose,          ///< no DS pose for a relative fix: held past the history, pushed out of a full hold, or valid before the first pose by more than ds_pose_window_s
   kFilterFault,       ///< the UKF could not apply it (covariance); state unchanged
   kNotConfigured,
   kFromFuture,        ///< valid later than now + future_tolerance_s: rejected, counted
   kTimeOutOfRange,    ///< |t| > kMaxTimeS (where t + dt == t looms): rejected, counted
   kReinitialised,     ///< gated, but the track was lost: the filter re-initialised from it
+  kRestarted,         ///< too old, but the track was lost: the filter restarted at its time from it
+  kDeferred,          ///< a relative fix valid after the newest DS pose: held until a DS pose at or after its time is stored
 };
 const char* toString(FuseStatus s);
 
@@ -93,11 +111,16 @@ const char* toString(PredictStatus s);
 
 /// What the guidance may do with the estimate: steer on it (tracking, coasting) or not (lost).
 enum class TrackStatus : std::uint8_t {
-  kTracking = 0,  ///< a position-bearing fix fused within coast_after_s
-  kCoasting,      ///< none for coast_after_s: prediction only, uncertainty growing
+  kTracking = 0,  ///< a position-bearing fix fused within coast_after_s (and since any re-initialisation)
+  kCoasting,      ///< none for coast_after_s, or none yet since a re-initialisation from one fix
   kLost,          ///< none for lost_after_s, a gap reset, or all fixes gated for recovery_after_s
 };
 const char* toString(TrackStatus s);
+
+/// Relative fixes held at once for their DS pose; when full, the oldest is dropped (no_ds_pose).
+constexpr int kDeferredCapacity = 64;
+/// Deferred fixes fused per fuse() or predictTo() call at most (each a late fix's replay).
+constexpr int kMaxReleasedPerCall = 8;
 
 /// Times beyond this magnitude are rejected: at 1e10 s a double still resolves 1.9e-6 s, well
 /// below the smallest prediction step (1e-3 s), and Unix time (1.8e9 s today) stays inside it,
@@ -122,6 +145,7 @@ struct TauvFilterParams {
   double future_tolerance_s = 0.5;     ///< [s] how far past now a time of validity may be, [0, 10]
   int log_capacity = 1024;             ///< measurements (and snapshots) kept for replays, [16, 16384]
   double ds_nav_rate_hz = 10.0;        ///< [Hz] DS navigation rate: sizes the DS pose history, (0, 1000]
+  double ds_pose_window_s = 0.5;       ///< [s] how long before the first stored DS pose it stands in, [0, 2]
   // Track status and recovery.
   double coast_after_s = 5.0;          ///< [s] no fix fused for this long: coasting, > 0
   double lost_after_s = 30.0;          ///< [s] no fix fused for this long: lost, >= coast_after_s
@@ -152,15 +176,18 @@ struct TauvFilterParams {
 };
 
 /// Per measurement kind, what fuse() returned (each call counted once: a measurement
-/// re-applied during a replay is not counted again).
+/// re-applied during a replay is not counted again; a deferred fix is counted in `deferred` on
+/// arrival and once more with its outcome when its DS pose came).
 struct FilterCounters {
   std::array<std::uint32_t, kMeasurementKinds> fused{}, gated{}, non_finite{}, too_old{}, no_ds_pose{}, faults{};
   std::array<std::uint32_t, kMeasurementKinds> from_future{};
+  std::array<std::uint32_t, kMeasurementKinds> deferred{};  ///< held for their DS pose (their outcome is counted too)
   std::uint32_t replays = 0;
   std::uint32_t predict_faults = 0;  ///< predictions the UKF refused (state kept)
   std::uint32_t time_out_of_range = 0;  ///< fuse() or predictTo() calls with |t| > kMaxTimeS
   std::uint32_t gap_resets = 0;      ///< predictions longer than max_gap_s
-  std::uint32_t reinits = 0;         ///< recoveries: re-initialised from a gated fix
+  std::uint32_t reinits = 0;         ///< recoveries: re-initialised from a gated (or, lost, a too old) fix
+  std::uint32_t time_restarts = 0;   ///< of those, lost with the time ahead: restarted at a too old fix's time
   std::uint32_t lost_events = 0;     ///< transitions into TrackStatus::kLost (seen by trackStatus())
   double plan_stopped_s = -1.0;      ///< filter time when the plan pseudo-measurement stopped (-1: never)
 };
@@ -196,13 +223,17 @@ class TauvFilter {
   const FilterCounters& counters() const { return counters_; }
   /// Normalized innovation squared of the last fused or gated measurement.
   double lastNis() const { return last_nis_; }
-  /// DS pose at time t from the stored DS navigation (interpolated), if known.
+  /// DS pose at time t from the stored DS navigation: interpolated between the poses that
+  /// bracket t (at the newest one's time exactly: that pose); the first pose up to
+  /// ds_pose_window_s before it; otherwise none (after the newest: a fix is deferred).
   std::optional<geo::Pose> dsPoseAt(double t) const noexcept;
 
  private:
   struct Impl;
   void advance(double t) noexcept;
   FuseStatus apply(const Measurement& m) noexcept;             // updates; counts nothing
+  FuseStatus fuseAt(const Measurement& m, double t_now_s) noexcept;  // a checked fix or plan update; counts nothing
+  void releaseDeferred() noexcept;
   FuseStatus count(MeasurementKind kind, FuseStatus s) noexcept;  // the one place counters move
   void snapshot() noexcept;
 
@@ -211,6 +242,8 @@ class TauvFilter {
   void restart(const TauvState& x, const Mat12& P, double t_valid) noexcept;
   void gapReset(double t) noexcept;
   void stopPlan() noexcept;
+  bool lostNow() const noexcept;
+  FuseStatus restartInTime(const Measurement& m, double t_now_s) noexcept;
 
   std::unique_ptr<Impl> impl_;
   bool configured_ = false;
@@ -221,6 +254,7 @@ class TauvFilter {
   int plan_gated_run_ = 0;
   double last_fix_now_ = 0.0;      // now when a position-bearing fix was last fused (or the (re-)init)
   int fixes_since_init_ = 0;
+  bool unconfirmed_ = false;       // re-initialised from one fix, none fused since
   int gated_run_ = 0;              // position-bearing fixes gated since the last fused one
   int marker_gated_run_ = 0;       // markers gated since the last fused marker
   double last_marker_now_ = 0.0;   // now when a marker was last fused
