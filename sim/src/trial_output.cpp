@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 
 extern char** environ;
 
@@ -138,10 +140,20 @@ Status runProgram(const std::vector<std::string>& argv) {
   return Status(StatusCode::kIoError, argv[0] + " ended abnormally");
 }
 
-Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
+std::vector<std::string> plotCommand(const std::string& data_dir, const std::string& out_dir) {
+  // Absolute, so that no data directory (MOBIDOCK_DATA_DIR is the user's) can put an option
+  // such as "-c..." where python expects the script, and the script does not depend on the cwd.
   const std::string script = data_dir + "/sim/tools/plot_trial.py";
-  if (Status s = runProgram({"/usr/bin/python3", script, out_dir}); !s)
-    return Status(s.code(), "plotting failed (" + s.message() + ")");
+  std::error_code ec;
+  const std::filesystem::path abs = std::filesystem::absolute(script, ec);
+  // -I (isolated): no PYTHON* variable, no user site-packages, neither the script's directory
+  // nor the cwd on sys.path, so nothing planted beside the results or in the environment runs.
+  // (No cwd to resolve against: "./" keeps a relative path from reading as an option.)
+  return {"/usr/bin/python3", "-I", ec ? "./" + script : abs.lexically_normal().string(), out_dir};
+}
+
+Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
+  if (Status s = runProgram(plotCommand(data_dir, out_dir)); !s) return Status(s.code(), "plotting failed (" + s.message() + ")");
   return Status::ok();
 }
 

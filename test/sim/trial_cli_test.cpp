@@ -124,6 +124,70 @@ TEST(TrialCli, OutWithShellSyntaxRunsNoCommandAndGetsAllFourOutputs) {
   EXPECT_EQ(filesIn(dir / out), (Names{"distance.png", "summary.json", "timeseries.csv", "tracks.png"})) << r.err;
 }
 
+// Sets an environment variable for the scope (restores the previous value after).
+struct ScopedEnv {
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old_.empty()) {
+      unsetenv(name_);
+    } else {
+      setenv(name_, old_.c_str(), 1);
+    }
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+  const char* name_;
+  std::string old_;
+};
+
+TEST(TrialCli, PlotStepRunsPythonIsolatedSoNoPlantedModuleRuns) {
+  // The plot step ran /usr/bin/python3 with the user's environment: a sitecustomize.py on
+  // PYTHONPATH, a usercustomize.py in the user's site-packages or a module shadowing the
+  // script's imports (csv) beside the script or in the cwd ran inside it. With -I none does.
+  const Scratch scratch("isolated");
+  const fs::path& dir = scratch.path;
+  const fs::path scenario = shortScenario(dir, "short");
+  const fs::path marker = dir / "PLANTED_RAN";
+  const std::string plant = "open(" + ("'" + marker.string() + "'") + ", 'a').write(__name__ + '\\n')\n";
+  fs::create_directories(dir / "pypath");
+  std::ofstream(dir / "pypath" / "sitecustomize.py") << plant;
+  std::ofstream(dir / "pypath" / "csv.py") << plant;
+  std::ofstream(dir / "csv.py") << plant;  // in the cwd
+  std::ofstream(dir / "startup.py") << plant;
+  const ScopedEnv home("HOME", (dir / "home").string());
+  const ScopedEnv pythonpath("PYTHONPATH", (dir / "pypath").string());
+  const ScopedEnv startup("PYTHONSTARTUP", (dir / "startup.py").string());
+  // The user site-packages under that HOME, as python itself names it.
+  const CliRun site = runProgramIn("/usr/bin/python3", dir, {"-S", "-E", "-c", "import site; print(site.getusersitepackages())"});
+  ASSERT_EQ(site.exit_code, 0) << site.err;
+  const fs::path user_site = site.out.substr(0, site.out.find('\n'));
+  ASSERT_EQ(user_site.string().rfind((dir / "home").string(), 0), 0u) << user_site;
+  fs::create_directories(user_site);
+  std::ofstream(user_site / "usercustomize.py") << plant;
+  // The planted modules do run in a python that is not isolated (the test can fail).
+  const CliRun open_python = runProgramIn("/usr/bin/python3", dir, {"-c", "import csv"});
+  ASSERT_TRUE(fs::exists(marker)) << "the planted modules are not where python looks: " << open_python.err;
+  fs::remove(marker);
+
+  const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--out", "o"});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_FALSE(fs::exists(marker)) << "planted modules ran in the plot step: " << slurp(marker);
+  EXPECT_EQ(filesIn(dir / "o"), (Names{"distance.png", "summary.json", "timeseries.csv", "tracks.png"})) << r.err;
+}
+
+// The script is named by an absolute path (a data directory from MOBIDOCK_DATA_DIR may be
+// relative, or begin with '-' and read as a python option such as -c).
+TEST(PlotCommand, IsIsolatedPythonWithTheAbsoluteScriptPath) {
+  const std::string cwd = fs::current_path().string();
+  EXPECT_EQ(plotCommand("/opt/mobidock/share", "results/x"),
+            (Names{"/usr/bin/python3", "-I", "/opt/mobidock/share/sim/tools/plot_trial.py", "results/x"}));
+  EXPECT_EQ(plotCommand("data", "-o"), (Names{"/usr/bin/python3", "-I", cwd + "/data/sim/tools/plot_trial.py", "-o"}));
+  EXPECT_EQ(plotCommand("-cimport os", "o")[2], cwd + "/-cimport os/sim/tools/plot_trial.py");
+}
+
 TEST(TrialCli, ScenarioNameThatLeavesResultsIsRejectedNamingTheKey) {
   // name: ../escaped used to write into <cwd>/escaped, outside results/.
   const Scratch scratch("escape");

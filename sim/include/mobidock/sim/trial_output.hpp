@@ -39,8 +39,13 @@ std::string oneLine(const TrialResult& r, double wall_s);
 /// Set-up code (it forks): never call it from a real-time step.
 Status runProgram(const std::vector<std::string>& argv);
 
-/// Writes distance.png and tracks.png into `out_dir` with `<data_dir>/sim/tools/plot_trial.py`,
-/// run by /usr/bin/python3 through runProgram (the directory is one argv entry, never shell text).
+/// The plot step's argv: /usr/bin/python3 -I (isolated: no PYTHON* environment, no user
+/// site-packages, no script directory or cwd on sys.path), the absolute path of
+/// `<data_dir>/sim/tools/plot_trial.py` (a relative data_dir is taken from the cwd), `out_dir`.
+std::vector<std::string> plotCommand(const std::string& data_dir, const std::string& out_dir);
+
+/// Writes distance.png and tracks.png into `out_dir` by running plotCommand() through
+/// runProgram (the directory is one argv entry, never shell text).
 Status plotTrial(const std::string& data_dir, const std::string& out_dir);
 
 }  // namespace mobidock::sim
