@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 
 extern char** environ;
 
@@ -75,6 +77,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   est.set("reinits", static_cast<std::int64_t>(r.filter.reinits));
   est.set("lost_events", static_cast<std::int64_t>(r.filter.lost_events));
   est.set("gap_resets", static_cast<std::int64_t>(r.filter.gap_resets));
+  est.set("time_restarts", static_cast<std::int64_t>(r.filter.time_restarts));
   est.set("plan_stopped_s", r.filter.plan_stopped_s);
   for (int k = 0; k < estimation::kMeasurementKinds; ++k) {
     io::JsonSummary c;
@@ -84,6 +87,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
     c.set("non_finite", static_cast<std::int64_t>(r.filter.non_finite[k]));
     c.set("no_ds_pose", static_cast<std::int64_t>(r.filter.no_ds_pose[k]));
     c.set("from_future", static_cast<std::int64_t>(r.filter.from_future[k]));
+    c.set("deferred", static_cast<std::int64_t>(r.filter.deferred[k]));
     est.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
   }
   j.setObject("estimation", est);
@@ -136,10 +140,20 @@ Status runProgram(const std::vector<std::string>& argv) {
   return Status(StatusCode::kIoError, argv[0] + " ended abnormally");
 }
 
-Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
+std::vector<std::string> plotCommand(const std::string& data_dir, const std::string& out_dir) {
+  // Absolute, so that no data directory (MOBIDOCK_DATA_DIR is the user's) can put an option
+  // such as "-c..." where python expects the script, and the script does not depend on the cwd.
   const std::string script = data_dir + "/sim/tools/plot_trial.py";
-  if (Status s = runProgram({"/usr/bin/python3", script, out_dir}); !s)
-    return Status(s.code(), "plotting failed (" + s.message() + ")");
+  std::error_code ec;
+  const std::filesystem::path abs = std::filesystem::absolute(script, ec);
+  // -I (isolated): no PYTHON* variable, no user site-packages, neither the script's directory
+  // nor the cwd on sys.path, so nothing planted beside the results or in the environment runs.
+  // (No cwd to resolve against: "./" keeps a relative path from reading as an option.)
+  return {"/usr/bin/python3", "-I", ec ? "./" + script : abs.lexically_normal().string(), out_dir};
+}
+
+Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
+  if (Status s = runProgram(plotCommand(data_dir, out_dir)); !s) return Status(s.code(), "plotting failed (" + s.message() + ")");
   return Status::ok();
 }
 
