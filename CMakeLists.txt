@@ -39,8 +39,11 @@ find_package(NLopt MODULE REQUIRED)
 find_package(GeographicLib MODULE REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Boost.Geometry (header-only, libboost-dev) for the negotiation's polygons; only src/planning
+# includes it, so the public headers stay Boost-free.
+find_package(Boost 1.71 REQUIRED)
 
-# ---- mobidock::core (Eigen, NLopt, GeographicLib; no ROS, no Bullet) ---------
+# ---- mobidock::core (Eigen, NLopt, GeographicLib, Boost.Geometry; no ROS, no Bullet)
 add_library(mobidock_core STATIC
   src/geo/geodetic.cpp
   src/guidance/mpc.cpp
@@ -48,14 +51,22 @@ add_library(mobidock_core STATIC
   src/guidance/wayline_guidance.cpp
   src/control/rigid_body_model.cpp
   src/estimation/tauv_filter.cpp
+  src/planning/path.cpp
+  src/planning/restrictions.cpp
+  src/planning/negotiation.cpp
+  src/planning/path_follower.cpp
 )
 add_library(mobidock::core ALIAS mobidock_core)
 set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)
 target_include_directories(mobidock_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE GeographicLib::GeographicLib)
+target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE GeographicLib::GeographicLib Boost::headers)
 target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+# GCC 12 reports -Wmaybe-uninitialized inside Boost 1.74's rescale policy when Boost.Geometry's
+# overlay is inlined into our code (a false positive in the library, not ours).
+set_source_files_properties(src/planning/restrictions.cpp src/planning/negotiation.cpp
+  PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # ---- mobidock::io (the edge: YAML parameters in, trial results out) ----------
 add_library(mobidock_io STATIC

@@ -37,6 +37,20 @@ if(NOT MOBIDOCK_SANITIZE)
   gtest_discover_tests(mobidock_malloc_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# Trajectory negotiation and the path follower (docs/negotiation.md): small and separate, so
+# the big suites do not recompile Boost.Geometry. path_follower_test.cpp replaces operator new
+# for this executable to count the follower step's allocations.
+add_executable(mobidock_planning_tests
+  planning/path_test.cpp
+  planning/negotiation_test.cpp
+  planning/path_follower_test.cpp
+)
+target_link_libraries(mobidock_planning_tests PRIVATE mobidock::core GeographicLib::GeographicLib Boost::headers
+  GTest::gtest_main)
+target_compile_options(mobidock_planning_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+set_source_files_properties(planning/negotiation_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+gtest_discover_tests(mobidock_planning_tests DISCOVERY_TIMEOUT 60)
+
 if(MOBIDOCK_BUILD_SIM)
   add_subdirectory(sim)
 endif()
