@@ -14,6 +14,7 @@
   <depend>eigen</depend>
   <depend>nlopt</depend>
   <depend>geographiclib</depend>
+  <depend>boost</depend>
   <depend>yaml-cpp</depend>
   <depend>nlohmann-json-dev</depend>
   <depend>bullet</depend>

@@ -8,6 +8,8 @@
 #include "mobidock/estimation/tauv_state.hpp"
 #include "mobidock/estimation/ukf.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
+#include "mobidock/planning/negotiation.hpp"
+#include "mobidock/planning/path_follower.hpp"
 
 #ifdef MOBIDOCK_BENCH_SIM
 #include "mobidock/sim/body.hpp"
@@ -159,6 +161,89 @@ void BM_TauvFilterWorstCaseReplay(benchmark::State& state) {
   state.counters["replays"] = f.counters().replays;
 }
 BENCHMARK(BM_TauvFilterWorstCaseReplay)->Unit(benchmark::kMicrosecond);
+
+// Trajectory negotiation (docs/negotiation.md), default parameters, TAUV at 1 m/s (L = 480 m).
+planning::NoGoPolygon noGoBox(double x0, double y0, double x1, double y1) {
+  planning::NoGoPolygon p;
+  p.vertices_in_local = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  return p;
+}
+
+void negotiateBench(benchmark::State& state, const planning::Restrictions& r, const planning::TauvSituation& t,
+                    planning::PathKind expected) {
+  const planning::NegotiationParams p;
+  for (auto _ : state) {
+    const planning::NegotiationResult res = planning::negotiate(r, t, p);
+    benchmark::DoNotOptimize(res.path.count);
+  }
+  const planning::NegotiationResult res = planning::negotiate(r, t, p);
+  if (res.kind != expected) state.SkipWithError("unexpected result: benchmark set-up is wrong");
+  state.counters["candidates"] = res.line_candidates_tested;
+}
+
+// Open water (tether and site 2000 m): the first candidate, the TAUV's own course, fits.
+void BM_NegotiateOpenWater(benchmark::State& s) {
+  planning::Restrictions r;
+  r.tether.length_m = 2000.0;
+  r.site.max_distance_m = 2000.0;
+  negotiateBench(s, r, planning::TauvSituation(), planning::PathKind::kLine);
+}
+// A 40 m wide north-south strait, the TAUV crossing it: the search turns the line by 90 deg.
+void BM_NegotiateStrait(benchmark::State& s) {
+  planning::Restrictions r;
+  r.tether.length_m = 400.0;
+  r.site.max_distance_m = 400.0;
+  r.tauv.min_turn_radius_m = 20.0;
+  r.no_go = {noGoBox(-600, -600, -20, 600), noGoBox(20, -600, 600, 600)};
+  planning::TauvSituation t;
+  t.position_in_local = {0.0, -50.0};
+  negotiateBench(s, r, t, planning::PathKind::kLine);
+}
+// A 140 m square basin: every line candidate fails, then the circles.
+void BM_NegotiateBoxedIn(benchmark::State& s) {
+  planning::Restrictions r;
+  r.tether.length_m = 500.0;
+  r.site.max_distance_m = 2000.0;
+  r.tauv.min_turn_radius_m = 20.0;
+  r.no_go = {noGoBox(-600, -600, 600, -70), noGoBox(-600, 70, 600, 600), noGoBox(-600, -70, -70, 70),
+             noGoBox(70, -70, 600, 70)};
+  planning::TauvSituation t;
+  t.position_in_local = {-20.0, 10.0};
+  t.yaw_rad = 1.0;
+  negotiateBench(s, r, t, planning::PathKind::kCircles);
+}
+BENCHMARK(BM_NegotiateOpenWater)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NegotiateStrait)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NegotiateBoxedIn)->Unit(benchmark::kMillisecond);
+
+// One step of the TAUV's path follower on a 16-segment path (line, then 15 arcs).
+void BM_PathFollowerStep(benchmark::State& state) {
+  planning::Path path;
+  planning::PathSegment seg;
+  seg.length_m = 100.0;
+  path.append(seg);
+  for (int i = 1; i < planning::Path::kMaxSegments; ++i) {
+    const planning::PathSegment& prev = path.segments[i - 1];
+    planning::PathSegment a;
+    a.kind = planning::SegmentKind::kArc;
+    a.start_in_local = prev.end();
+    a.start_yaw_rad = prev.endYaw();
+    a.length_m = 30.0;
+    a.signed_radius_m = i % 2 ? 25.0 : -25.0;
+    path.append(a);
+  }
+  planning::PathFollower f;
+  if (!f.configure(planning::PathFollowerParams()) || !f.setPath(path, 1.0)) state.SkipWithError("configure");
+  planning::FollowerInput in;
+  int i = 0;
+  for (auto _ : state) {
+    in.position_in_local = path.pointAt(0.5 * (i++ % 1024)) + planning::Vec2(0.0, 0.3);
+    if ((i & 1023) == 0) f.reset();
+    const planning::FollowerOutput out = f.step(in);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_PathFollowerStep);
 
 #ifdef MOBIDOCK_BENCH_SIM
 const std::string kSource = MOBIDOCK_SOURCE_DIR;

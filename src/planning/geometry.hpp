@@ -9,6 +9,11 @@
 #include <cmath>
 #include <vector>
 
+// Boost 1.74's Boost.Geometry includes one of Boost's own deprecated headers, which prints a
+// #pragma message on every compile; the header is Boost's business, not ours.
+#ifndef BOOST_ALLOW_DEPRECATED_HEADERS
+#define BOOST_ALLOW_DEPRECATED_HEADERS
+#endif
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/box.hpp>
 #include <boost/geometry/geometries/linestring.hpp>

@@ -228,7 +228,8 @@ double requiredLength(double docking_speed_mps, const NegotiationParams& p) {
   return p.lead_in_m + docking_speed_mps * p.expected_docking_time_s * (1.0 + p.time_margin);
 }
 
-NegotiationResult negotiate(const Restrictions& r, const TauvSituation& tauv, const NegotiationParams& p) {
+namespace {
+NegotiationResult negotiateLocal(const Restrictions& r, const TauvSituation& tauv, const NegotiationParams& p) {
   NegotiationResult res;
   for (const Status& s : {p.validate(), r.validate(), tauv.validate()}) {
     if (!s) {
@@ -327,6 +328,14 @@ NegotiationResult negotiate(const Restrictions& r, const TauvSituation& tauv, co
     res.detail = std::string("geometry: ") + e.what();
     return res;
   }
+}
+}  // namespace
+
+NegotiationResult negotiate(const Restrictions& r, const TauvSituation& tauv, const NegotiationParams& p,
+                            const geo::LocalTangentPlane* ltp) {
+  NegotiationResult res = negotiateLocal(r, tauv, p);
+  if (res.accepted() && ltp != nullptr) res.path_wgs84 = toGeodetic(res.path, *ltp);
+  return res;
 }
 
 }  // namespace mobidock::planning

@@ -3,14 +3,25 @@
 // rejections), the length formula, the disc polygons, and every path checked against the raw
 // restrictions with Boost.Geometry, independently of the area the negotiation computed.
 #include "mobidock/planning/negotiation.hpp"
+#include "mobidock/planning/path_follower.hpp"
 
+// Boost 1.74's Boost.Geometry includes one of Boost's own deprecated headers, which prints a
+// #pragma message on every compile; the header is Boost's business, not ours.
+#ifndef BOOST_ALLOW_DEPRECATED_HEADERS
+#define BOOST_ALLOW_DEPRECATED_HEADERS
+#endif
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
 
 namespace mobidock::planning {
 namespace {
@@ -127,6 +138,12 @@ TEST(PlanningNegotiation, OpenWaterGivesTheLineAlongTheTauvsCourseFromItsPositio
   EXPECT_EQ(res.line_candidates_tested, 1);  // the first candidate fits and nothing can beat it
   EXPECT_TRUE(res.path.validate());
   expectPathInsideRestrictions(res.path, r, p);
+  EXPECT_EQ(res.path_wgs84.count, 0);  // no tangent plane given
+  // With one, the WGS-84 form comes along (its conversion is tested in path_test.cpp).
+  const geo::LocalTangentPlane ltp({53.5, 8.1, 0.0});
+  const NegotiationResult with_wgs84 = negotiate(r, t, p, &ltp);
+  ASSERT_EQ(with_wgs84.path_wgs84.count, 1);
+  EXPECT_NEAR((ltp.toLocal(with_wgs84.path_wgs84.segments[0].start).head<2>() - s.start_in_local).norm(), 0.0, 1e-6);
 }
 
 // A north-south strait 40 m wide between two land masses; the TAUV crosses it heading east.
@@ -306,6 +323,93 @@ TEST(PlanningNegotiation, EveryRejectionHasAName) {
   EXPECT_STREQ(toString(Rejection::kNoneFits), "none_fits");
   EXPECT_STREQ(toString(Rejection::kPathTooLong), "path_too_long");
   EXPECT_STREQ(toString(PathKind::kCircles), "circles");
+}
+
+// Seeded random worlds: 2 to 8 random triangles and boxes, random tether and site, the TAUV
+// anywhere. Every accepted path is checked against the raw restrictions; then a unicycle
+// (10 m turn radius, heading gain 0.5 1/s, the follower's feed-forward) flies it, and once it
+// is within 0.5 m of the path and on the set course its track must keep at least clearance - 1 m from every no-go
+// polygon and stay inside the discs by as much.
+TEST(PlanningNegotiation, RandomWorldsPathsAndFollowedTracksStayInside) {
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  NegotiationParams p;
+  p.expected_docking_time_s = 200.0;  // L = 30 + 300 = 330 m at 1 m/s: lines and circles both occur
+  int lines = 0, circles = 0, rejected = 0;
+  for (int c = 0; c < 60; ++c) {
+    Restrictions r;
+    r.tether.sv_position_in_local = Vec2(50 * u(rng), 50 * u(rng));
+    r.tether.length_m = 200.0 + 80.0 * u(rng);
+    r.site.max_distance_m = 250.0 + 80.0 * u(rng);
+    r.tauv.min_turn_radius_m = 10.0;
+    const int n = 2 + static_cast<int>(std::floor(3.5 * (u(rng) + 1.0)));
+    for (int k = 0; k < n; ++k) {
+      const Vec2 centre(250 * u(rng), 250 * u(rng));
+      NoGoPolygon ng;
+      if (k % 2 == 0) {
+        const double w = 30 + 50 * std::abs(u(rng)), h = 40 + 200 * std::abs(u(rng));
+        ng = box(centre.x() - w, centre.y() - h, centre.x() + w, centre.y() + h);
+      } else {
+        for (int v = 0; v < 3; ++v) ng.vertices_in_local.push_back(centre + 150.0 * Vec2(u(rng), u(rng)));
+        if (!ng.validate(0)) continue;  // a degenerate triangle
+      }
+      r.no_go.push_back(ng);
+    }
+    TauvSituation t;
+    t.position_in_local = Vec2(200 * u(rng), 200 * u(rng));
+    t.yaw_rad = kPi * u(rng);
+    const NegotiationResult res = negotiate(r, t, p);
+    if (!res.accepted()) {
+      ++rejected;
+      EXPECT_TRUE(res.rejection == Rejection::kNoneFits || res.rejection == Rejection::kAreaEmpty) << res.detail;
+      continue;
+    }
+    (res.kind == PathKind::kLine ? lines : circles)++;
+    SCOPED_TRACE("case " + std::to_string(c) + ": " + res.detail);
+    ASSERT_TRUE(res.path.validate(1e-6, 1e-9));
+    EXPECT_NEAR(res.path.totalLength(), res.required_length_m, 1e-6);
+    expectPathInsideRestrictions(res.path, r, p);
+
+    PathFollower f;
+    ASSERT_TRUE(f.configure(PathFollowerParams()));
+    ASSERT_TRUE(f.setPath(res.path, res.docking_speed_mps));
+    // Start on the path's first point with the TAUV's own yaw (the TAUV was sent there).
+    Vec2 q = res.path.segments[0].start_in_local;
+    double yaw = t.yaw_rad;
+    bool captured = false;
+    std::vector<Vec2> pts;  // the followed track after capture, every second
+    for (int k = 0; k < 20000; ++k) {
+      FollowerInput in;
+      in.position_in_local = q;
+      in.yaw_rad = yaw;
+      const FollowerOutput o = f.step(in);
+      if (o.status == FollowerStatus::kFinished) break;
+      captured = captured ||
+                 (std::abs(o.cross_track_m) < 0.5 && std::abs(geo::wrapAngle(o.yaw_setpoint_rad - yaw)) < 0.05);
+      if (captured && k % 10 == 0) pts.push_back(q);
+      const double v = o.speed_setpoint_mps, dt = 0.1;
+      const double rate = std::clamp(o.yaw_rate_feedforward_radps + 0.5 * geo::wrapAngle(o.yaw_setpoint_rad - yaw),
+                                     -v / 10.0, v / 10.0);
+      yaw = geo::wrapAngle(yaw + rate * dt);
+      q += v * dt * Vec2(std::cos(yaw), std::sin(yaw));
+    }
+    ASSERT_TRUE(captured);
+    for (const Vec2& x : pts) {
+      ASSERT_LE((x - r.tether.sv_position_in_local).norm(), r.tether.length_m - p.clearance_m + 1.0);
+      ASSERT_LE((x - r.site.centre_in_local).norm(), r.site.max_distance_m - p.clearance_m + 1.0);
+      for (const NoGoPolygon& ng : r.no_go) {
+        BPolygon poly;
+        for (const Vec2& v : ng.vertices_in_local) bg::append(poly.outer(), BPoint(v.x(), v.y()));
+        bg::correct(poly);
+        ASSERT_GE(bg::distance(BPoint(x.x(), x.y()), poly), p.clearance_m - 1.0);
+      }
+    }
+  }
+  // The worlds exercise both kinds (fixed seed: 31 lines, 29 circles, 0 rejected; the
+  // rejections have their own tests above).
+  EXPECT_GE(lines, 10);
+  EXPECT_GE(circles, 10);
+  std::printf("random worlds: %d lines, %d circles, %d rejected\n", lines, circles, rejected);
 }
 
 // ---- validate(), every branch ---------------------------------------------------------

@@ -160,7 +160,7 @@ struct RunStats {
   double min_progress_step = std::numeric_limits<double>::infinity();  // on the arcs
 };
 
-// A line, two full left laps of 40 m and a quarter right, started 36 m off the path heading
+// A line, two full left laps of 40 m and a quarter right, started 35 m off the path heading
 // away from it.
 RunStats runUnicycle(bool use_feedforward) {
   Path p;

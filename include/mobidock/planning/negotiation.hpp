@@ -87,6 +87,7 @@ struct NegotiationResult {
   std::string detail;        ///< human-readable reason or summary
   PathKind kind = PathKind::kNone;
   Path path;                 ///< local ENU, when accepted
+  GeodeticPath path_wgs84;   ///< the same in WGS-84, when accepted and a tangent plane was given
   double docking_speed_mps = 0.0;  ///< v
   double required_length_m = 0.0;  ///< L
   double circle_radius_m = 0.0;    ///< R, circles only
@@ -104,7 +105,9 @@ double dockingSpeed(const Restrictions& r, const TauvSituation& tauv);
 double requiredLength(double docking_speed_mps, const NegotiationParams& p);
 
 /// The whole negotiation. Never throws; invalid inputs give Rejection::kInvalidInput with the
-/// validate() message in `detail`.
-NegotiationResult negotiate(const Restrictions& r, const TauvSituation& tauv, const NegotiationParams& p);
+/// validate() message in `detail`. With `ltp` (the tangent plane of the local frame) an
+/// accepted path is also given in WGS-84 (toGeodetic).
+NegotiationResult negotiate(const Restrictions& r, const TauvSituation& tauv, const NegotiationParams& p,
+                            const geo::LocalTangentPlane* ltp = nullptr);
 
 }  // namespace mobidock::planning
