@@ -17,6 +17,9 @@ envelope:
   time_constant_s: 1.0     # [s] a speed beyond its limit is brought back with this time constant
   closing: {min_mps: 0.10, max_mps: 1.0, slope_per_s: 0.2, start_m: 0.25}   # closing speed
   relative: {min_mps: 0.15, max_mps: 1.5, slope_per_s: 0.2, start_m: 1.0}   # |relative velocity|
+  # Keep clear of the TAUV hull: closing speed on it against the hull clearance (the hulls from the URDFs).
+  keep_clear_enabled: true
+  keep_clear: {min_mps: 0.10, max_mps: 1.0, slope_per_s: 0.15, start_m: 0.30}
 waypoints:
   - {name: approach, offset_from_dock: {x: -1.5, y: 0.0, z: 4.0}, threshold_m: 3.0, law: zem}
   - {name: above_interface, offset_from_dock: {x: 0.0, y: 0.0, z: 2.0}, threshold_m: 1.0, law: pid}

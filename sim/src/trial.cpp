@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 
@@ -74,6 +75,40 @@ geo::Vec3 requireFrame(const VehicleDescription& v, const std::optional<geo::Pos
   return f->position;
 }
 
+// Axis-aligned bounding box of a vehicle's collision shapes in its body frame: {min, max}.
+std::pair<Vec3, Vec3> shapeBounds(const VehicleDescription& v) {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const CollisionShape& s : v.collision) {
+    Vec3 half = Vec3::Zero();  // in the shape frame
+    switch (s.type) {
+      case ShapeType::kBox: half = 0.5 * s.size; break;
+      case ShapeType::kCylinderZ: half = Vec3(s.size.x(), s.size.y(), 0.5 * s.size.z()); break;
+      case ShapeType::kSphere: half = Vec3::Constant(s.size.x()); break;
+    }
+    const Vec3 e = s.origin.orientation.toRotationMatrix().cwiseAbs() * half;
+    lo = lo.cwiseMin(s.origin.position - e);
+    hi = hi.cwiseMax(s.origin.position + e);
+  }
+  return {lo, hi};
+}
+
+// The keep-clear limit's hulls (guidance/safety_envelope.hpp), bounding the URDF collision
+// shapes: the DS as the box around its shapes, the TAUV as the capsule along its body x axis
+// through the middle of its box, radius the larger of its y and z half-widths. Exact for the
+// shipped URDFs (a box; a cylinder along x), conservative otherwise.
+guidance::HullGeometry hullsFromVehicles(const VehicleDescription& ds, const VehicleDescription& tauv) {
+  guidance::HullGeometry g;
+  const auto [dlo, dhi] = shapeBounds(ds);
+  g.ds_box_centre_m = 0.5 * (dlo + dhi);
+  g.ds_box_half_extents_m = 0.5 * (dhi - dlo);
+  const auto [tlo, thi] = shapeBounds(tauv);
+  const Vec3 c = 0.5 * (tlo + thi);
+  g.tauv_axis_fore_m = Vec3(thi.x(), c.y(), c.z());
+  g.tauv_axis_aft_m = Vec3(tlo.x(), c.y(), c.z());
+  g.tauv_radius_m = 0.5 * std::max(thi.y() - tlo.y(), thi.z() - tlo.z());
+  return g;
+}
+
 }  // namespace
 
 Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(scenario), options_(options) {
@@ -89,8 +124,9 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   tauv_interface_ = requireFrame(tauv_desc_, tauv_desc_.docking_interface, "docking_interface");
   dock_offset_ = tauv_interface_ - ds_interface_;
 
-  const guidance::GuidanceParams gp =
+  guidance::GuidanceParams gp =
       config::loadGuidanceFile(resolveDataFile(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_, scenario_.close_range);
+  gp.envelope.hull = hullsFromVehicles(ds_desc_, tauv_desc_);
   if (Status s = guidance_.configure(gp); !s) throw std::invalid_argument("guidance: " + s.message());
 
   std::array<control::ThrusterAllocator<8>::Thruster, 8> thr;
@@ -253,6 +289,10 @@ bool Trial::step() {
   guidance::GuidanceOutput g;
   control::ThrusterAllocator<8>::Thrusts f = control::ThrusterAllocator<8>::Thrusts::Zero();
   control::AllocationStatus alloc = control::AllocationStatus::kOk;  // zero thrust is allocated exactly
+  // Leaving a hold, the laws start clean: a PID integral or an MPC warm start from before the
+  // hold belongs to a reference and a DS state that have moved on (the envelope counters stay).
+  if (hold == DsHold::kNone && prev_hold_ != DsHold::kNone) guidance_.resetLaws();
+  prev_hold_ = hold;
   if (hold == DsHold::kNone) {
     g = guidance_.step(ds_odom, tauv_odom, dt_c);
     if (g.status != guidance::StepStatus::kOk) ++result_.guidance_faults;
@@ -264,6 +304,11 @@ bool Trial::step() {
       ++result_.hold_track_lost_steps;
       g.command.linear_acc = -v_water / kHoldBrakeTauS;
       g.command.angular_acc = -ds_odom.twist.angular / kHoldBrakeTauS;
+      // The track is lost, but the filter still predicts the TAUV: where that prediction
+      // closes on the DS the brake gives way to backing off (the keep-clear limit alone; a
+      // prediction that is far or receding leaves the brake untouched).
+      g.envelope = guidance_.holdKeepClear(ds_odom, tauv_odom, g.command.linear_acc);
+      g.command.linear_acc = g.envelope.linear_acc;
       f = controller_.thrusts(ds_odom, v_water, g.command.linear_acc, g.command.angular_acc, nullptr, &alloc);
     } else {
       ++result_.hold_no_ds_nav_steps;  // no navigation: no basis even for braking

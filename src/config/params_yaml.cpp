@@ -72,6 +72,8 @@ void readEnvelope(const MapReader& m, guidance::SafetyEnvelopeParams& p) {
   m.read("time_constant_s", p.time_constant_s);
   if (auto c = m.optionalChild("closing")) readSpeedProfile(*c, p.closing);
   if (auto r = m.optionalChild("relative")) readSpeedProfile(*r, p.relative);
+  m.read("keep_clear_enabled", p.keep_clear_enabled);
+  if (auto k = m.optionalChild("keep_clear")) readSpeedProfile(*k, p.keep_clear);
 }
 
 void readMpc(const MapReader& m, guidance::MpcParams& p) {

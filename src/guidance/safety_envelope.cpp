@@ -2,6 +2,7 @@
 #include "mobidock/guidance/safety_envelope.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -33,6 +34,8 @@ Status SpeedProfile::validate(const char* name) const {
 Status SafetyEnvelopeParams::validate() const {
   if (Status s = closing.validate("closing"); !s) return s;
   if (Status s = relative.validate("relative"); !s) return s;
+  if (Status s = keep_clear.validate("keep_clear"); !s) return s;
+  if (Status s = hull.validate(); !s) return s;
   if (!(time_constant_s >= 0.05 && time_constant_s <= 100.0))
     return Status::invalid("guidance.envelope.time_constant_s must be in [0.05, 100] s, got " + formatNumber(time_constant_s));
   return Status::ok();
@@ -47,6 +50,93 @@ const char* toString(EnvelopeStatus s) {
   return "unknown";
 }
 
+Status HullGeometry::validate() const {
+  if (!ds_box_centre_m.allFinite() || ds_box_centre_m.cwiseAbs().maxCoeff() > 100.0)
+    return Status::invalid("guidance.envelope.hull.ds_box_centre_m must be finite and within 100 m");
+  if (!(ds_box_half_extents_m.allFinite() && ds_box_half_extents_m.minCoeff() > 0.0 && ds_box_half_extents_m.maxCoeff() <= 100.0))
+    return Status::invalid("guidance.envelope.hull.ds_box_half_extents_m must be in (0, 100] m");
+  if (!tauv_axis_fore_m.allFinite() || tauv_axis_fore_m.cwiseAbs().maxCoeff() > 100.0)
+    return Status::invalid("guidance.envelope.hull.tauv_axis_fore_m must be finite and within 100 m");
+  if (!tauv_axis_aft_m.allFinite() || tauv_axis_aft_m.cwiseAbs().maxCoeff() > 100.0)
+    return Status::invalid("guidance.envelope.hull.tauv_axis_aft_m must be finite and within 100 m");
+  if (!(tauv_radius_m > 0.0 && tauv_radius_m <= 100.0))
+    return Status::invalid("guidance.envelope.hull.tauv_radius_m must be in (0, 100] m, got " + formatNumber(tauv_radius_m));
+  return Status::ok();
+}
+
+HullClearance hullClearance(const HullGeometry& g, const geo::Pose& ds, const geo::Pose& tauv) noexcept {
+  HullClearance out;
+  // The TAUV axis in the box frame (DS body frame, origin at the box centre).
+  const geo::Quat q_inv = ds.orientation.conjugate();
+  const Vec3 a = q_inv * (tauv.transformPoint(g.tauv_axis_fore_m) - ds.position) - g.ds_box_centre_m;
+  const Vec3 b = q_inv * (tauv.transformPoint(g.tauv_axis_aft_m) - ds.position) - g.ds_box_centre_m;
+  const Vec3 dir = b - a;
+  const Vec3& e = g.ds_box_half_extents_m;
+  // Breakpoints: t in (0, 1) where a coordinate of a + t dir crosses a face plane +-e_i.
+  std::array<double, 8> t{};
+  int nt = 0;
+  t[nt++] = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(dir(i)) < 1e-15) continue;
+    for (const double face : {-e(i), e(i)}) {
+      const double ti = (face - a(i)) / dir(i);
+      if (ti > 0.0 && ti < 1.0) t[nt++] = ti;
+    }
+  }
+  t[nt++] = 1.0;
+  for (int k = 1; k < nt; ++k)  // insertion sort, at most 8 entries
+    for (int j = k; j > 0 && t[j - 1] > t[j]; --j) std::swap(t[j - 1], t[j]);
+  const auto dist2 = [&](double s) {
+    const Vec3 p = a + s * dir;
+    return (p - p.cwiseMax(-e).cwiseMin(e)).squaredNorm();
+  };
+  double best_t = 0.0, best = dist2(0.0);
+  for (int k = 0; k + 1 < nt; ++k) {
+    // On (t_k, t_k+1) each coordinate is below, inside or above the slab throughout: the
+    // squared distance is sum over outside coordinates of (a_i + s dir_i - face_i)^2.
+    const double mid = 0.5 * (t[k] + t[k + 1]);
+    double num = 0.0, den = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double pi = a(i) + mid * dir(i);
+      const double face = pi > e(i) ? e(i) : (pi < -e(i) ? -e(i) : pi);
+      if (face == pi) continue;
+      num -= dir(i) * (a(i) - face);
+      den += dir(i) * dir(i);
+    }
+    for (const double s : {den > 0.0 ? std::clamp(num / den, t[k], t[k + 1]) : t[k], t[k + 1]}) {
+      const double d2 = dist2(s);
+      if (d2 < best) {
+        best = d2;
+        best_t = s;
+      }
+    }
+  }
+  const Vec3 p = a + best_t * dir;
+  const Vec3 qb = p.cwiseMax(-e).cwiseMin(e);
+  const double dist = std::sqrt(best);
+  Vec3 n_box = dist > 1e-12 ? Vec3((qb - p) / dist) : Vec3(-p);  // overlap: from P to the box centre
+  if (dist <= 1e-12) n_box = n_box.norm() > 1e-12 ? Vec3(n_box.normalized()) : Vec3::UnitZ();
+  out.clearance_m = dist - g.tauv_radius_m;
+  out.normal = ds.orientation * n_box;
+  out.ds_point_in_ds = qb + g.ds_box_centre_m;
+  out.axis_param = best_t;
+  out.tauv_point_in_tauv = g.tauv_axis_fore_m + best_t * (g.tauv_axis_aft_m - g.tauv_axis_fore_m);
+  return out;
+}
+
+void EnvelopeCounters::add(const EnvelopeResult& r, double correction, bool hold) noexcept {
+  ++steps;
+  if (hold) ++hold_steps;
+  if (r.status == EnvelopeStatus::kLimited) ++limited;
+  if (r.status == EnvelopeStatus::kSaturated) ++saturated;
+  if (r.keep_clear_active) ++keep_clear;
+  if (std::isfinite(correction)) max_correction_mps2 = std::max(max_correction_mps2, correction);
+  if (r.hull_limit_mps > 0.0) {  // the keep-clear limit was evaluated
+    min_clearance_m = std::min(min_clearance_m, r.clearance_m);
+    max_hull_excess_mps = std::max(max_hull_excess_mps, r.hull_closing_mps - r.hull_limit_mps);
+  }
+}
+
 namespace {
 
 /// Half-space n . a <= b with |n| = 1.
@@ -55,77 +145,141 @@ struct HalfSpace {
   double b = 0.0;
   bool active = false;
   bool holds(const Vec3& a) const { return !active || n.dot(a) <= b + 1e-12; }
-  Vec3 project(const Vec3& a) const { return a - std::max(0.0, n.dot(a) - b) * n; }
 };
 
-/// Euclidean projection of a on the intersection of two half-spaces (each may be inactive).
-/// A QP with two constraints: the answer is a itself, the projection on one plane if it
-/// satisfies the other, else the projection on the line where both planes meet.
-Vec3 projectOnBoth(const Vec3& a, const HalfSpace& h1, const HalfSpace& h2) {
-  if (h1.holds(a) && h2.holds(a)) return a;
+constexpr int kMaxHalfSpaces = 3;  // closing, relative, keep-clear
+using HalfSpaces = std::array<HalfSpace, kMaxHalfSpaces>;
+
+bool holdsAll(const HalfSpaces& h, const Vec3& a) {
+  for (const HalfSpace& x : h)
+    if (!x.holds(a)) return false;
+  return true;
+}
+
+/// Euclidean projection of a on the intersection of the active half-spaces: a QP with at most
+/// three constraints in 3-D, solved by enumerating the subsets of constraints that can be
+/// active (7): the projection is the projection on the planes of its active set, and it is the
+/// nearest candidate that keeps every constraint. Returns false if none does (no common point).
+bool project(const Vec3& a, const HalfSpaces& h, Vec3* out) {
+  if (holdsAll(h, a)) {
+    *out = a;
+    return true;
+  }
   bool have = false;
-  Vec3 best = a;
-  for (const HalfSpace* h : {&h1, &h2}) {
-    if (!h->active || h->holds(a)) continue;
-    const Vec3 p = h->project(a);
-    if (h1.holds(p) && h2.holds(p) && (!have || (p - a).squaredNorm() < (best - a).squaredNorm())) {
-      best = p;
+  double best = 0.0;
+  for (int mask = 1; mask < (1 << kMaxHalfSpaces); ++mask) {
+    int idx[kMaxHalfSpaces];
+    int k = 0;
+    bool usable = true;
+    for (int i = 0; i < kMaxHalfSpaces; ++i) {
+      if (!(mask & (1 << i))) continue;
+      if (!h[i].active) usable = false;
+      idx[k++] = i;
+    }
+    if (!usable) continue;
+    Vec3 x;
+    if (k == 1) {
+      const HalfSpace& p = h[idx[0]];
+      x = a - (p.n.dot(a) - p.b) * p.n;
+    } else if (k == 2) {
+      const HalfSpace &p = h[idx[0]], &q = h[idx[1]];
+      const double g12 = p.n.dot(q.n), det = 1.0 - g12 * g12;
+      if (det < 1e-9) continue;  // parallel: the single planes cover it
+      const double e1 = p.n.dot(a) - p.b, e2 = q.n.dot(a) - q.b;
+      x = a - ((e1 - g12 * e2) / det) * p.n - ((e2 - g12 * e1) / det) * q.n;
+    } else {
+      geo::Mat3 nt;
+      nt << h[0].n.transpose(), h[1].n.transpose(), h[2].n.transpose();
+      if (std::abs(nt.determinant()) < 1e-9) continue;
+      x = nt.inverse() * Vec3(h[0].b, h[1].b, h[2].b);  // the one point on all three planes
+    }
+    const double d2 = (x - a).squaredNorm();
+    if (holdsAll(h, x) && (!have || d2 < best)) {
+      *out = x;
+      best = d2;
       have = true;
     }
   }
-  if (have) return best;
-  // Both active: a - [n1 n2] G^-1 ([n1 n2]^T a - b), G the Gram matrix.
-  const double g12 = h1.n.dot(h2.n);
-  const double det = 1.0 - g12 * g12;
-  if (det < 1e-9) return h1.b <= h2.b ? h1.project(a) : h2.project(a);  // parallel: the tighter one
-  const double e1 = h1.n.dot(a) - h1.b, e2 = h2.n.dot(a) - h2.b;
-  const double l1 = (e1 - g12 * e2) / det, l2 = (e2 - g12 * e1) / det;
-  return a - l1 * h1.n - l2 * h2.n;
+  return have;
 }
 
-}  // namespace
+/// Projection with priorities: where the limits have no common point, the relative limit is
+/// dropped first, then the closing one; the keep-clear limit stays.
+Vec3 projectPrioritised(const Vec3& a, HalfSpaces h) {
+  Vec3 x = a;
+  if (project(a, h, &x)) return x;
+  h[1].active = false;
+  if (project(a, h, &x)) return x;
+  h[0].active = false;
+  if (project(a, h, &x)) return x;
+  return a;  // unreachable: a single half-space always has a projection
+}
 
-EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
-                                   const Vec3& a_q, double max_acc) noexcept {
+EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
+                             const Vec3& a_q, double max_acc, const KinematicState* ds, const KinematicState* tauv,
+                             bool dock_limits) noexcept {
   EnvelopeResult out;
   out.linear_acc = a_cmd;
-  // stableNorm: a finite speed of 1e200 m/s must not overflow into an inf (and then NaN) limit.
-  const double d = r_m.stableNorm();
-  const double s = w_mps.stableNorm();
-  out.distance_m = d;
-  out.relative_speed_mps = s;
-  out.closing_limit_mps = p.closing.limit(d);
-  out.relative_limit_mps = p.relative.limit(d);
-  if (!p.enabled || !a_cmd.allFinite() || !r_m.allFinite() || !w_mps.allFinite() || !a_q.allFinite()) return out;
+  if (!a_cmd.allFinite()) return out;
   const double tau = p.time_constant_s;
-  const bool have_dir = d > 1e-6;
-  const Vec3 u = have_dir ? Vec3(r_m / d) : Vec3::Zero();
-  const double c = u.dot(w_mps);
-  out.closing_speed_mps = c;
-
-  // Constraints on a (not a_rel): n . a <= bound + n . a_q.
-  HalfSpace hc, hr;
-  if (have_dir) {
-    hc.active = true;
-    hc.n = u;
-    hc.b = (out.closing_limit_mps - c) / tau - p.closing.derivative(d) * c + u.dot(a_q);
+  HalfSpaces h;
+  if (dock_limits) {
+    // stableNorm: a finite speed of 1e200 m/s must not overflow into an inf (and then NaN) limit.
+    const double d = r_m.stableNorm();
+    const double s = w_mps.stableNorm();
+    out.distance_m = d;
+    out.relative_speed_mps = s;
+    out.closing_limit_mps = p.closing.limit(d);
+    out.relative_limit_mps = p.relative.limit(d);
+    if (!p.enabled || !r_m.allFinite() || !w_mps.allFinite() || !a_q.allFinite()) return out;
+    const bool have_dir = d > 1e-6;
+    const Vec3 u = have_dir ? Vec3(r_m / d) : Vec3::Zero();
+    const double c = u.dot(w_mps);
+    out.closing_speed_mps = c;
+    // Constraints on a (not a_rel): n . a <= bound + n . a_q.
+    if (have_dir) {
+      h[0].active = true;
+      h[0].n = u;
+      h[0].b = (out.closing_limit_mps - c) / tau - p.closing.derivative(d) * c + u.dot(a_q);
+    }
+    if (s > 1e-9) {
+      h[1].active = true;
+      h[1].n = w_mps / s;
+      h[1].b = (out.relative_limit_mps - s) / tau - p.relative.derivative(d) * c + h[1].n.dot(a_q);
+    }
+  } else if (!p.enabled) {
+    return out;
   }
-  if (s > 1e-9) {
-    hr.active = true;
-    hr.n = w_mps / s;
-    hr.b = (out.relative_limit_mps - s) / tau - p.relative.derivative(d) * c + hr.n.dot(a_q);
+  if (p.keep_clear_enabled && ds != nullptr && tauv != nullptr && ds->isFinite() && tauv->isFinite()) {
+    const HullClearance hc = hullClearance(p.hull, ds->pose, tauv->pose);
+    const Vec3 u = -hc.normal;  // towards the TAUV hull
+    const Vec3 v_rel = ds->pointVelocity(hc.ds_point_in_ds) - tauv->pointVelocity(hc.tauv_point_in_tauv);
+    const double c = u.dot(v_rel);
+    // The DS point's acceleration less the CG's (its rotation; the command moves the CG).
+    const Vec3 r_q = ds->pose.orientation * hc.ds_point_in_ds;
+    const Vec3 a_rot = ds->twist.angular.cross(ds->twist.angular.cross(r_q));
+    out.clearance_m = hc.clearance_m;
+    out.hull_closing_mps = c;
+    out.hull_limit_mps = p.keep_clear.limit(hc.clearance_m);
+    if (std::isfinite(c) && std::isfinite(hc.clearance_m)) {
+      h[2].active = true;
+      h[2].n = u;
+      h[2].b = (out.hull_limit_mps - c) / tau - p.keep_clear.derivative(hc.clearance_m) * c +
+               u.dot(tauv->pointAcceleration(hc.tauv_point_in_tauv)) - u.dot(a_rot);
+      if (!std::isfinite(h[2].b)) h[2].active = false;
+    }
   }
-  if (hc.holds(a_cmd) && hr.holds(a_cmd)) return out;
+  if (holdsAll(h, a_cmd)) return out;
 
-  Vec3 a = projectOnBoth(a_cmd, hc, hr);
+  Vec3 a = projectPrioritised(a_cmd, h);
   out.status = EnvelopeStatus::kLimited;
   if (a.norm() > max_acc) {
-    // The smallest command that keeps both limits is a_min (the projection of 0). If it fits
-    // the acceleration bound, the segment from a_min to a lies in both half-spaces (convex),
-    // so the point where it leaves the ball keeps both limits: with one limit active this
-    // keeps the braking and shortens the sideways part. If a_min does not fit, braking is
-    // all there is, clipped to the bound.
-    const Vec3 a_min = projectOnBoth(Vec3::Zero(), hc, hr);
+    // The smallest command that keeps the limits is a_min (the projection of 0). If it fits
+    // the acceleration bound, the segment from a_min to a lies in all half-spaces (convex),
+    // so the point where it leaves the ball keeps them: with one limit active this keeps the
+    // braking and shortens the sideways part. If a_min does not fit, braking is all there is,
+    // clipped to the bound.
+    const Vec3 a_min = projectPrioritised(Vec3::Zero(), h);
     const double n_min = a_min.stableNorm();
     if (n_min >= max_acc) {
       a = n_min > 0.0 ? Vec3(a_min * (max_acc / n_min)) : a_min;
@@ -138,8 +292,22 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
       a = a_min + t * dv;
     }
   }
+  out.keep_clear_active = !h[2].holds(a_cmd);
   out.linear_acc = a;
   return out;
+}
+
+}  // namespace
+
+EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
+                                   const Vec3& a_q, double max_acc) noexcept {
+  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, nullptr, nullptr, true);
+}
+
+EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
+                                   const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
+                                   bool dock_limits) noexcept {
+  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, &ds, &tauv, dock_limits);
 }
 
 }  // namespace mobidock::guidance

@@ -102,6 +102,22 @@ void WaylineGuidance::reset() noexcept {
   envelope_counters_ = EnvelopeCounters{};
 }
 
+void WaylineGuidance::resetLaws() noexcept {
+  // evalLaw resets a law whose waypoint was not active in the previous step.
+  for (int i = 0; i < n_; ++i) was_active_[i] = false;
+}
+
+EnvelopeResult WaylineGuidance::holdKeepClear(const KinematicState& ds, const KinematicState& tauv, const Vec3& a_cmd) noexcept {
+  EnvelopeResult r;
+  r.linear_acc = a_cmd;
+  if (!configured_ || !params_.envelope.enabled || !params_.envelope.keep_clear_enabled) return r;
+  r = applySafetyEnvelope(params_.envelope, a_cmd, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), params_.max_linear_acc, ds, tauv,
+                          /*dock_limits=*/false);
+  if (!r.linear_acc.allFinite()) r.linear_acc = Vec3::Zero();
+  envelope_counters_.add(r, (r.linear_acc - a_cmd).norm(), true);
+  return r;
+}
+
 Vec3 WaylineGuidance::closestOnSegment(const Vec3& a, const Vec3& b, const Vec3& p, double* t) noexcept {
   const Vec3 ab = b - a;
   const double len2 = ab.squaredNorm();
@@ -200,16 +216,11 @@ GuidanceOutput WaylineGuidance::step(const KinematicState& ds, const KinematicSt
   g.linear_acc = clampNorm(g.linear_acc, params_.max_linear_acc);
   g.angular_acc = clampNorm(g.angular_acc, params_.max_angular_acc);
 
-  // The safety envelope, after the blend, for every law.
+  // The safety envelope, after the blend, for every law: towards the docking point and clear
+  // of the TAUV hull.
   out.envelope = applySafetyEnvelope(params_.envelope, g.linear_acc, dock.position - ds.pose.position,
-                                     ds.twist.linear - dock.velocity, dock.acceleration, params_.max_linear_acc);
-  if (params_.envelope.enabled) {
-    ++envelope_counters_.steps;
-    if (out.envelope.status == EnvelopeStatus::kLimited) ++envelope_counters_.limited;
-    if (out.envelope.status == EnvelopeStatus::kSaturated) ++envelope_counters_.saturated;
-    envelope_counters_.max_correction_mps2 =
-        std::max(envelope_counters_.max_correction_mps2, (out.envelope.linear_acc - g.linear_acc).norm());
-  }
+                                     ds.twist.linear - dock.velocity, dock.acceleration, params_.max_linear_acc, ds, tauv);
+  if (params_.envelope.enabled) envelope_counters_.add(out.envelope, (out.envelope.linear_acc - g.linear_acc).norm(), false);
   g.linear_acc = out.envelope.linear_acc;
   if (!g.isFinite()) {  // cannot happen for finite input; never let it out
     out.status = StepStatus::kNonFiniteInput;

@@ -252,5 +252,262 @@ TEST(SafetyEnvelope, YamlKeysAreReadAndCheckedByName) {
   }
 }
 
+// ---- Keep-clear limit against the TAUV hull (hullClearance and the third half-space) ----
+// Default hulls: DS box half-extents (0.645, 0.815, 0.35) about its CG; TAUV axis from
+// x = +0.611 to -0.719 (body frame), radius 0.0955.
+
+geo::Pose poseAt(const Vec3& p, double yaw = 0.0) {
+  geo::Pose x;
+  x.position = p;
+  x.orientation = geo::quatFromRpy(0, 0, yaw);
+  return x;
+}
+
+TEST(HullClearance, ATauvBelowTheBoxIsTheGapLessTheRadius) {
+  const HullGeometry g;
+  // Axis 0.5 m below the CG, box bottom at -0.35: gap 0.15, clearance 0.15 - 0.0955.
+  const HullClearance c = hullClearance(g, poseAt(Vec3::Zero()), poseAt(Vec3(0, 0, -0.5)));
+  EXPECT_NEAR(c.clearance_m, 0.0545, kTol);
+  expectVecNear(c.normal, Vec3(0, 0, 1));  // from the TAUV towards the DS: up
+  EXPECT_NEAR(c.ds_point_in_ds.z(), -0.35, kTol);
+  // The docked pose (urdf: DS interface 0.40 below its CG, TAUV interface 0.0955 above its
+  // axis): the DS CG 0.4955 above the TAUV's, the hull clears it by the stated 5 cm.
+  EXPECT_NEAR(hullClearance(g, poseAt(Vec3(0, 0, 0.4955)), poseAt(Vec3::Zero())).clearance_m, 0.05, kTol);
+}
+
+TEST(HullClearance, ATauvBesideAndAcrossIsMeasuredToItsNearEnd) {
+  const HullGeometry g;
+  // TAUV 2 m to the left, pointing left (yaw 90 deg): its aft end at y = 2 - 0.719 = 1.281,
+  // the box side at 0.815: clearance 0.466 - 0.0955, normal -y, the aft end (t = 1).
+  const HullClearance c = hullClearance(g, poseAt(Vec3::Zero()), poseAt(Vec3(0, 2, 0), M_PI / 2));
+  EXPECT_NEAR(c.clearance_m, 0.3705, 1e-12);
+  expectVecNear(c.normal, Vec3(0, -1, 0), 1e-12);
+  EXPECT_NEAR(c.axis_param, 1.0, kTol);
+  expectVecNear(c.ds_point_in_ds, Vec3(0, 0.815, 0), 1e-12);
+  expectVecNear(c.tauv_point_in_tauv, Vec3(-0.719, 0, 0), 1e-12);
+  // Off a corner: TAUV axis along x at y = 1.815, aft end x = 1.645 - 0.719 = 0.926; the box
+  // edge x = 0.645, y = 0.815: distance sqrt(0.281^2 + 1^2).
+  const HullClearance k = hullClearance(g, poseAt(Vec3::Zero()), poseAt(Vec3(1.645, 1.815, 0)));
+  const double d = std::sqrt(0.281 * 0.281 + 1.0);
+  EXPECT_NEAR(k.clearance_m, d - 0.0955, 1e-12);
+  expectVecNear(k.normal, Vec3(-0.281, -1.0, 0) / d, 1e-12);
+}
+
+TEST(HullClearance, AnInteriorMinimumPastAnEdgeIsExactAndFrameFree) {
+  // Box half 0.5, segment (2,0,0)-(0,2,0) past the edge x = y = 0.5: on t in [0.25, 0.75]
+  // d^2 = (1.5 - 2t)^2 + (2t - 0.5)^2, least at t = 0.5: P = (1,1,0), Q = (0.5,0.5,0).
+  HullGeometry g;
+  g.ds_box_half_extents_m = Vec3(0.5, 0.5, 0.5);
+  g.tauv_axis_fore_m = Vec3(2, 0, 0);
+  g.tauv_axis_aft_m = Vec3(0, 2, 0);
+  g.tauv_radius_m = 0.1;
+  const HullClearance c = hullClearance(g, poseAt(Vec3::Zero()), poseAt(Vec3::Zero()));
+  EXPECT_NEAR(c.clearance_m, std::sqrt(0.5) - 0.1, 1e-12);
+  EXPECT_NEAR(c.axis_param, 0.5, 1e-12);
+  expectVecNear(c.normal, Vec3(-1, -1, 0) / std::sqrt(2.0), 1e-12);
+  // Move and turn both vehicles together: the clearance stays, the normal turns with them.
+  geo::Pose a, b;
+  a.orientation = b.orientation = geo::quatFromRpy(0.3, -0.2, 1.1);
+  a.position = b.position = Vec3(10, -4, 7);
+  const HullClearance m = hullClearance(g, a, b);
+  EXPECT_NEAR(m.clearance_m, c.clearance_m, 1e-12);
+  expectVecNear(m.normal, a.orientation * c.normal, 1e-12);
+  // An axis through the box: clearance -r, and a unit normal all the same.
+  const HullClearance o = hullClearance(HullGeometry{}, poseAt(Vec3::Zero()), poseAt(Vec3(0.2, 0.1, 0.0)));
+  EXPECT_NEAR(o.clearance_m, -0.0955, kTol);
+  EXPECT_NEAR(o.normal.norm(), 1.0, 1e-12);
+}
+
+TEST(KeepClear, ProfileIsTheStatedRamp) {
+  const SafetyEnvelopeParams p;
+  EXPECT_NEAR(p.keep_clear.limit(-0.05), 0.10, kTol);  // overlapping: still the floor
+  EXPECT_NEAR(p.keep_clear.limit(0.30), 0.10, kTol);
+  EXPECT_NEAR(p.keep_clear.limit(1.00), 0.205, kTol);
+  EXPECT_NEAR(p.keep_clear.limit(2.00), 0.355, kTol);
+  EXPECT_NEAR(p.keep_clear.limit(6.30), 1.0, kTol);
+  EXPECT_NEAR(p.keep_clear.limit(20.0), 1.0, kTol);
+  EXPECT_EQ(p.keep_clear.derivative(0.2), 0.0);
+  EXPECT_EQ(p.keep_clear.derivative(1.0), 0.15);
+  EXPECT_EQ(p.keep_clear.derivative(7.0), 0.0);
+}
+
+// A TAUV turning into a DS that holds still. TAUV at (1.5, 1.2, 0), heading +x at 0.3 m/s,
+// yawing left at 0.5 rad/s: its aft end P = (0.781, 1.2, 0) swings towards the DS at
+// -0.719 x 0.5 = 0.3595 m/s in -y. Closest box point Q = (0.645, 0.815, 0), d = |Q - P| =
+// sqrt(0.136^2 + 0.385^2) = 0.4083148, h = d - 0.0955. u = (P - Q)/d (towards the TAUV);
+// c = -u . v_P = (0.385 x 0.3595 - 0.136 x 0.3)/d = 0.2390496; Vh(h) = 0.1 + 0.15 (h - 0.3)
+// = 0.1019222; a_P = w x (w x r) = (0.17975, 0, 0); bound u . a <= (Vh - c) - 0.15 c + u . a_P
+// = -0.1131144. The command 0 becomes b u: an acceleration away from the TAUV.
+struct TurningTauv {
+  KinematicState ds, tauv;
+  Vec3 u;
+  double h, c, vh, b;
+  TurningTauv() {
+    tauv.pose = poseAt(Vec3(1.5, 1.2, 0));
+    tauv.twist.linear = Vec3(0.3, 0, 0);
+    tauv.twist.angular = Vec3(0, 0, 0.5);
+    const Vec3 pq(0.781 - 0.645, 1.2 - 0.815, 0);
+    const double d = pq.norm();
+    u = pq / d;
+    h = d - 0.0955;
+    c = -u.dot(Vec3(0.3, -0.3595, 0));
+    vh = 0.1 + 0.15 * (h - 0.3);
+    b = (vh - c) - 0.15 * c + u.dot(Vec3(0.17975, 0, 0));
+  }
+};
+
+TEST(KeepClear, ATauvTurningIntoTheDsMakesItAccelerateAway) {
+  const SafetyEnvelopeParams p;
+  const TurningTauv s;
+  ASSERT_NEAR(s.b, -0.1131144, 1e-7);  // the hand figure above
+  const EnvelopeResult r =
+      applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, /*dock_limits=*/false);
+  EXPECT_EQ(r.status, EnvelopeStatus::kLimited);
+  EXPECT_TRUE(r.keep_clear_active);
+  EXPECT_NEAR(r.clearance_m, s.h, 1e-12);
+  EXPECT_NEAR(r.hull_closing_mps, s.c, 1e-12);
+  EXPECT_NEAR(r.hull_limit_mps, s.vh, 1e-12);
+  expectVecNear(r.linear_acc, s.b * s.u, 1e-12);
+  EXPECT_LT(r.linear_acc.dot(s.u), 0.0);  // away
+  // A command that already backs off harder is left alone; one that closes is cut back.
+  const Vec3 away = -0.2 * s.u + Vec3(0, 0, 0.05);
+  EXPECT_EQ(applySafetyEnvelope(p, away, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false).linear_acc, away);
+  const Vec3 closing = 0.2 * s.u + Vec3(0, 0, 0.05);
+  expectVecNear(applySafetyEnvelope(p, closing, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false).linear_acc,
+                s.b * s.u + Vec3(0, 0, 0.05), 1e-12);
+  // Disabled: untouched.
+  SafetyEnvelopeParams off;
+  off.keep_clear_enabled = false;
+  EXPECT_EQ(applySafetyEnvelope(off, closing, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false).linear_acc, closing);
+}
+
+TEST(KeepClear, IsAppliedByTheGuidanceAfterTheBlendAndCounted) {
+  // The same geometry under the paper's wayline guidance: whatever the laws command, the
+  // output keeps u . a <= b (to the clamp) and the counters say the keep-clear limit acted.
+  const TurningTauv s;
+  GuidanceParams gp = GuidanceParams::paperDefault(Vec3(0, 0, 0.4955), LawType::kPid);
+  WaylineGuidance g;
+  ASSERT_TRUE(g.configure(gp));
+  const GuidanceOutput out = g.step(s.ds, s.tauv, 0.1);
+  EXPECT_TRUE(out.envelope.keep_clear_active);
+  EXPECT_LE(out.command.linear_acc.dot(s.u), s.b + 1e-9) << out.command.linear_acc.transpose();
+  EXPECT_EQ(g.envelopeCounters().keep_clear, 1u);
+  EXPECT_EQ(g.envelopeCounters().hold_steps, 0u);
+  EXPECT_NEAR(g.envelopeCounters().min_clearance_m, s.h, 1e-12);
+  EXPECT_NEAR(g.envelopeCounters().max_hull_excess_mps, s.c - s.vh, 1e-12);
+  // A hold's brake (here: none) gets the keep-clear limit alone, counted as a hold step.
+  const EnvelopeResult h = g.holdKeepClear(s.ds, s.tauv, kZero);
+  expectVecNear(h.linear_acc, s.b * s.u, 1e-12);
+  EXPECT_EQ(g.envelopeCounters().hold_steps, 1u);
+  EXPECT_EQ(g.envelopeCounters().steps, 2u);
+  // resetLaws keeps the counters.
+  g.resetLaws();
+  EXPECT_EQ(g.envelopeCounters().steps, 2u);
+}
+
+TEST(KeepClear, AFarOrMatchedTauvLeavesTheCommandAlone) {
+  const SafetyEnvelopeParams p;
+  KinematicState ds, tauv;
+  // Matching the TAUV's motion (c_h = 0) at the docked pose: inside.
+  ds.pose = poseAt(Vec3(0, 0, 0.4955));
+  ds.twist.linear = tauv.twist.linear = Vec3(1.0, 0, 0);
+  const Vec3 a(0.01, 0.02, -0.01);
+  EnvelopeResult r = applySafetyEnvelope(p, a, kZero, kZero, kZero, 0.3, ds, tauv, false);
+  EXPECT_EQ(r.status, EnvelopeStatus::kInactive);
+  EXPECT_EQ(r.linear_acc, a);
+  // Descending on it at 0.05 m/s from 0.25 m clearance: Vh = 0.10, bound 0.10 - 0.05 > u . a.
+  ds.pose = poseAt(Vec3(0, 0, 0.6955));
+  ds.twist.linear = Vec3(1.0, 0, -0.05);
+  r = applySafetyEnvelope(p, a, kZero, kZero, kZero, 0.3, ds, tauv, false);
+  EXPECT_EQ(r.status, EnvelopeStatus::kInactive);
+  EXPECT_NEAR(r.clearance_m, 0.25, 1e-12);
+  EXPECT_NEAR(r.hull_closing_mps, 0.05, 1e-12);
+}
+
+// DS CG 1.0 m above the TAUV axis (box bottom 0.65, hull top 0.0955: h = 0.5545), rising at
+// 1 m/s, the TAUV rising under it at 1.5 m/s: u = -z, c_h = 0.5, Vh = 0.1 + 0.15 x 0.2545 =
+// 0.138175, so -a_z <= (0.138175 - 0.5) - 0.15 x 0.5, i.e. a_z >= 0.436825.
+struct RisingTauv {
+  KinematicState ds, tauv;
+  RisingTauv() {
+    ds.pose = poseAt(Vec3(0, 0, 1.0));
+    ds.twist.linear = Vec3(0, 0, 1.0);
+    tauv.twist.linear = Vec3(0, 0, 1.5);
+  }
+};
+constexpr double kRisingBound = 0.436825;
+
+TEST(KeepClear, ParallelLimitsGiveTheTightest) {
+  // Docking point 0.5045 below the DS CG, moving with the TAUV: w = -0.5 z. Closing: c = 0.5,
+  // Vc = 0.1 + 0.2 x 0.2545 = 0.1509 -> a_z >= 0.5 - 0.1509 + 0.2 x 0.5 = 0.4491; relative:
+  // Vr = 0.15 -> a_z >= 0.35; keep-clear 0.436825. The tightest, the closing one, holds.
+  const RisingTauv s;
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, Vec3(0, 0, -0.5045), Vec3(0, 0, -0.5), kZero, 10.0, s.ds, s.tauv, true);
+  expectVecNear(r.linear_acc, Vec3(0, 0, 0.4491), 1e-12);
+  EXPECT_TRUE(r.keep_clear_active);  // the command (0) broke it too
+  EXPECT_NEAR(r.hull_limit_mps, 0.138175, 1e-12);
+}
+
+TEST(KeepClear, WhereTheLimitsHaveNoCommonPointKeepingClearWins) {
+  // The same hulls, but a docking point 2 m above closed on at w = +1 m/s z (as a rotating
+  // TAUV's docking point can move differently from its closest hull point): closing
+  // a_z <= (0.45 - 1) - 0.2 = -0.75, relative a_z <= (0.35 - 1) - 0.2 = -0.85, keep-clear
+  // a_z >= 0.436825: no common point. Relative dropped, then closing: keep-clear alone.
+  const RisingTauv s;
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, Vec3(0, 0, 2.0), Vec3(0, 0, 1.0), kZero, 10.0, s.ds, s.tauv, true);
+  expectVecNear(r.linear_acc, Vec3(0, 0, kRisingBound), 1e-12);
+  EXPECT_EQ(r.status, EnvelopeStatus::kLimited);
+  // Without the keep-clear limit the old answer (both docking limits) stands: a_z = -0.85.
+  SafetyEnvelopeParams off;
+  off.keep_clear_enabled = false;
+  expectVecNear(applySafetyEnvelope(off, kZero, Vec3(0, 0, 2.0), Vec3(0, 0, 1.0), kZero, 10.0, s.ds, s.tauv, true).linear_acc,
+                Vec3(0, 0, -0.85), 1e-12);
+}
+
+TEST(KeepClear, ValidationNamesTheField) {
+  SafetyEnvelopeParams p;
+  p.keep_clear.min_mps = 0.0;
+  Status st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear.min_mps"), std::string::npos) << st.message();
+  p = SafetyEnvelopeParams{};
+  p.hull.tauv_radius_m = -1.0;
+  st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.hull.tauv_radius_m"), std::string::npos) << st.message();
+  const config::MapReader m = config::MapReader::fromString(
+      "envelope: {keep_clear_enabled: false, keep_clear: {min_mps: 0.2, slope_per_s: 0.1}}\n", "test");
+  const GuidanceParams h = config::loadGuidanceParams(m, Vec3(0, 0, 0.6), LawType::kPid);
+  EXPECT_FALSE(h.envelope.keep_clear_enabled);
+  EXPECT_EQ(h.envelope.keep_clear.min_mps, 0.2);
+  EXPECT_EQ(h.envelope.keep_clear.slope_per_s, 0.1);
+}
+
+TEST(WaylineGuidance, ResetLawsForgetsTheIntegralButKeepsTheCounters) {
+  // A PID at the dock waypoint builds an integral over 50 steps; after resetLaws the next
+  // command is bit for bit that of a freshly configured guidance, and the counters stay.
+  const Vec3 kDock(0, 0, 0.6);
+  GuidanceParams gp = GuidanceParams::paperDefault(kDock, LawType::kPid);
+  gp.waypoints[2].pid.ki = 0.2;
+  WaylineGuidance used, fresh;
+  ASSERT_TRUE(used.configure(gp));
+  ASSERT_TRUE(fresh.configure(gp));
+  KinematicState tauv, ds;
+  ds.pose.position = kDock + Vec3(0.1, 0.05, 0.1);
+  for (int k = 0; k < 50; ++k) used.step(ds, tauv, 0.1);
+  const std::uint64_t steps = used.envelopeCounters().steps;
+  ASSERT_EQ(steps, 50u);
+  WaylineGuidance copy_without_reset;  // the same history, not reset: differs (the integral)
+  ASSERT_TRUE(copy_without_reset.configure(gp));
+  for (int k = 0; k < 50; ++k) copy_without_reset.step(ds, tauv, 0.1);
+  used.resetLaws();
+  EXPECT_EQ(used.envelopeCounters().steps, steps);
+  const Vec3 a_reset = used.step(ds, tauv, 0.1).command.linear_acc;
+  EXPECT_EQ(a_reset, fresh.step(ds, tauv, 0.1).command.linear_acc);
+  EXPECT_NE(copy_without_reset.step(ds, tauv, 0.1).command.linear_acc, a_reset);
+}
+
 }  // namespace
 }  // namespace mobidock::guidance

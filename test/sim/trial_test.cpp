@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace mobidock::sim {
 namespace {
@@ -31,9 +33,51 @@ TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
   // The summary's counters: the envelope is evaluated in every guidance step (every control
   // period the DS did not hold), and no allocation zeroed the thrusts.
   const auto periods = static_cast<std::uint64_t>(std::lround(r.sim_time_s / s.control_dt_s));
-  EXPECT_EQ(r.envelope.steps, periods - r.hold_no_ds_nav_steps - r.hold_track_lost_steps);
+  // A track-lost hold applies the keep-clear limit alone (counted as hold_steps).
+  EXPECT_EQ(r.envelope.steps - r.envelope.hold_steps, periods - r.hold_no_ds_nav_steps - r.hold_track_lost_steps);
+  EXPECT_EQ(r.envelope.hold_steps, static_cast<std::uint64_t>(r.hold_track_lost_steps));
+  EXPECT_LE(r.envelope.max_hull_excess_mps, 0.05) << "the docking approach keeps the keep-clear profile";
   EXPECT_TRUE(std::isfinite(r.envelope.max_correction_mps2));
   EXPECT_EQ(r.allocation_faults, 0);
+}
+
+// Campaign case 3554 of base seed 1 as a 45 s scenario: the TAUV, on 2.8 deg of rudder in a
+// 1.17 m/s current, turns its mid-body into the side of the DS. Without the keep-clear limit
+// (the envelope before it) that is a collision at 28 s (0.31 m/s); with it the DS backs off
+// and any contact stays below the scenario's max_contact_speed_mps (0.25 m/s).
+constexpr std::uint64_t kCase3554Seed = 10151713264727101752ull;
+
+TrialResult runTurningTauv(bool keep_clear) {
+  Scenario s = loadScenario(std::string(MOBIDOCK_TEST_DATA) + "/tauv_turns_into_ds.yaml");
+  if (!keep_clear) {
+    std::ifstream in(std::string(MOBIDOCK_SOURCE_DIR) + "/config/guidance.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string g = text.str();
+    const std::string on = "keep_clear_enabled: true";
+    const std::size_t at = g.find(on);
+    EXPECT_NE(at, std::string::npos);
+    g.replace(at, on.size(), "keep_clear_enabled: false");
+    const std::string path = ::testing::TempDir() + "/guidance_no_keep_clear.yaml";
+    std::ofstream(path) << g;
+    s.guidance_file = path;
+  }
+  TrialOptions o;
+  o.seed = kCase3554Seed;
+  Trial t(s, o);
+  return t.run();
+}
+
+TEST(KeepClearTrial, ATauvTurningIntoTheDsMeetsItBelowTheSafeSpeed) {
+  const TrialResult with = runTurningTauv(true);
+  EXPECT_NE(with.outcome, Outcome::kCollision) << oneLine(with, 0.0);
+  EXPECT_LE(with.contact_speed_mps, 0.25);
+  EXPECT_GT(with.envelope.keep_clear, 0u) << "the keep-clear limit acted";
+  EXPECT_LT(with.envelope.min_clearance_m, 0.5);
+  // The same case without it: the collision the campaign found.
+  const TrialResult without = runTurningTauv(false);
+  EXPECT_EQ(without.outcome, Outcome::kCollision) << oneLine(without, 0.0);
+  EXPECT_EQ(without.envelope.keep_clear, 0u);
 }
 
 TEST(Trial, TruthOdometryStaysAvailableAndLabelled) {

@@ -36,7 +36,31 @@
 /// centimetres (validate() demands v_min >= 0.05 m/s, the docking criterion's default relative
 /// speed `success.max_rel_speed_mps`, so every speed the criterion accepts is allowed).
 ///
-/// Real-time safe: applySafetyEnvelope is noexcept, allocates nothing, no loop.
+/// Keep-clear limit against the TAUV hull. The two limits above are on the motion towards the
+/// docking point; a TAUV that turns into the DS, or closes on a DS that is holding still, hits
+/// the DS hull somewhere else. The keep-clear limit is on the closest approach of the hulls:
+/// the DS hull as a box (centre and half-extents in the DS body frame), the TAUV hull as a
+/// capsule (its axis segment and radius, TAUV body frame), both bounding the vehicles'
+/// collision shapes (the trial takes them from the URDFs, sim/src/trial.cpp).
+///
+///   clearance  h = dist(TAUV axis segment, DS box) - r_tauv       (hullClearance, exact)
+///   n          unit vector from the closest axis point P to the closest box point Q (local
+///              frame: the way the DS moves to get clear)
+///   closing    c_h = -(v_ds(Q) - v_tauv(P)) . n   (point velocities, both rotations included)
+///   limit      c_h <= Vh(h),  Vh the SpeedProfile `keep_clear` (default 0.10 m/s up to 0.30 m
+///              of clearance, +0.15 m/s per metre, 1.0 m/s from 6.3 m)
+///   as for the others:  -n . a <= (Vh(h) - c_h) / tau - Vh'(h) c_h - n . a_tauv(P)
+///
+/// so when the TAUV turns into the DS (c_h grows) the DS is made to accelerate along +n, away
+/// from the hull, as far as the limit needs. A DS matching the TAUV's motion (c_h = 0) is
+/// always inside, and Vh(0) = v_min > 0 lets it close the last centimetres: at the docked pose
+/// the DS hull clears the TAUV by 5 cm (urdf/ds.urdf), and on the final vertical approach the
+/// closing limit towards the docking point (0.10 m/s within 0.25 m) is the tighter one. The
+/// command is projected on the (up to three) half-spaces; where they have no common point the
+/// keep-clear one wins (the relative limit is dropped first, then the closing one).
+///
+/// Real-time safe: applySafetyEnvelope and hullClearance are noexcept, allocate nothing, and
+/// their loops have fixed bounds (the 3 axes, at most 8 breakpoints, 7 constraint subsets).
 
 #include "mobidock/guidance/types.hpp"
 #include "mobidock/status.hpp"
@@ -58,6 +82,34 @@ struct SpeedProfile {
   Status validate(const char* name) const;
 };
 
+/// The hull shapes the keep-clear limit keeps apart. Defaults: urdf/ds.urdf (box 1.29 x 1.63 x
+/// 0.70 m about the CG) and urdf/tauv.urdf (cylinder L 1.33 m, r 0.0955 m, centred 0.054 m aft
+/// of the CG, along body x).
+struct HullGeometry {
+  Vec3 ds_box_centre_m = Vec3::Zero();                  ///< [m] DS body frame
+  Vec3 ds_box_half_extents_m = Vec3(0.645, 0.815, 0.35);  ///< [m] axis-aligned in the DS body frame
+  Vec3 tauv_axis_fore_m = Vec3(0.611, 0.0, 0.0);        ///< [m] TAUV body frame, hull axis front end
+  Vec3 tauv_axis_aft_m = Vec3(-0.719, 0.0, 0.0);        ///< [m] TAUV body frame, hull axis back end
+  double tauv_radius_m = 0.0955;                        ///< [m] capsule radius about the axis
+
+  Status validate() const;
+};
+
+/// Closest approach of the two hulls.
+struct HullClearance {
+  double clearance_m = 0.0;              ///< h [m]: distance axis segment to box, less r_tauv (< 0: overlap)
+  Vec3 normal = Vec3::UnitZ();           ///< n, unit, local frame: from the TAUV hull towards the DS hull
+  Vec3 ds_point_in_ds = Vec3::Zero();    ///< Q [m], on the DS box, DS body frame
+  Vec3 tauv_point_in_tauv = Vec3::Zero();  ///< P [m], on the TAUV axis, TAUV body frame
+  double axis_param = 0.0;               ///< where P lies: 0 at the fore end, 1 at the aft end
+};
+
+/// Exact: the squared distance from the segment to the box is convex and piecewise quadratic
+/// in the segment parameter (breakpoints where a coordinate crosses a face plane); it is
+/// minimised in closed form on each piece. When the axis passes through the box (distance 0)
+/// n is taken from P to the box centre (any way out serves).
+HullClearance hullClearance(const HullGeometry& g, const geo::Pose& ds, const geo::Pose& tauv) noexcept;
+
 struct SafetyEnvelopeParams {
   bool enabled = true;
   /// Closing speed towards the docking point: 0.10 m/s within 0.25 m, +0.2 m/s per metre.
@@ -65,6 +117,13 @@ struct SafetyEnvelopeParams {
   /// Relative speed of the DS to the docking point: 0.15 m/s within 1 m (about where the DS
   /// hull, 1.29 x 1.63 m, can touch the TAUV), +0.2 m/s per metre, 1.5 m/s far away.
   SpeedProfile relative{0.15, 1.5, 0.2, 1.0};
+  /// Closing speed on the TAUV hull against the clearance h: 0.10 m/s within 0.30 m, +0.15 m/s
+  /// per metre (0.205 m/s at 1 m, 0.355 at 2 m), 1.0 m/s from 6.3 m. The slope times the far
+  /// speed (0.15 m/s^2) is half the DS's 0.3 m/s^2 command clamp: following the profile leaves
+  /// room for the rest of the command and for thrust the DS does not get (docs/guidance.md).
+  SpeedProfile keep_clear{0.10, 1.0, 0.15, 0.30};
+  bool keep_clear_enabled = true;  ///< the keep-clear limit (needs `enabled` too)
+  HullGeometry hull;               ///< set from the vehicles' URDFs by the trial
   double time_constant_s = 1.0;  ///< tau [s], how fast a speed beyond its limit is brought back
 
   Status validate() const;
@@ -86,6 +145,10 @@ struct EnvelopeResult {
   double closing_limit_mps = 0.0;  ///< Vc(d)
   double relative_speed_mps = 0.0; ///< s
   double relative_limit_mps = 0.0; ///< Vr(d)
+  double clearance_m = 0.0;        ///< h (0 when no TAUV state was given)
+  double hull_closing_mps = 0.0;   ///< c_h
+  double hull_limit_mps = 0.0;     ///< Vh(h)
+  bool keep_clear_active = false;  ///< the keep-clear half-space bound the command this step
 };
 
 /// Running counts, for logs and the trial summary.
@@ -94,6 +157,13 @@ struct EnvelopeCounters {
   std::uint64_t limited = 0;    ///< steps with status kLimited
   std::uint64_t saturated = 0;  ///< steps with status kSaturated
   double max_correction_mps2 = 0.0;  ///< largest |a_out - a_in|
+  std::uint64_t keep_clear = 0;      ///< steps in which the keep-clear limit bound the command
+  std::uint64_t hold_steps = 0;      ///< of `steps`, those applied to a hold's command (applyHoldKeepClear)
+  double min_clearance_m = 1e9;      ///< smallest hull clearance h seen [m] (1e9: none yet)
+  double max_hull_excess_mps = 0.0;  ///< largest c_h - Vh(h) seen (> 0: the limit was exceeded)
+
+  /// Adds one step's result; `correction` = |a_out - a_in|.
+  void add(const EnvelopeResult& r, double correction, bool hold) noexcept;
 };
 
 /// Applies the envelope to the DS acceleration command.
@@ -104,5 +174,13 @@ struct EnvelopeCounters {
 /// @param max_acc the command norm limit [m/s^2]
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
                                    const Vec3& a_q, double max_acc) noexcept;
+
+/// The same with the keep-clear limit: the DS and TAUV states give the hull clearance, the
+/// point velocities and the TAUV point's acceleration. `dock_limits` false applies the
+/// keep-clear limit alone (a DS in a hold has no docking target, sim/src/trial.cpp); then r_m,
+/// w_mps and a_q are not used.
+EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
+                                   const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
+                                   bool dock_limits = true) noexcept;
 
 }  // namespace mobidock::guidance

@@ -22,8 +22,9 @@
 /// equilibrium of the blend (test: WaylineBlendDoesNotTrapWherePointBlendDoes).
 ///
 /// After the blend and the acceleration clamp, the safety envelope (safety_envelope.hpp)
-/// limits the closing and relative speed towards the docking point (the last waypoint) as a
-/// function of the distance, whatever law is active; MPC laws also plan within it.
+/// limits the closing and relative speed towards the docking point (the last waypoint) and
+/// the closing speed on the TAUV hull as functions of the distance and the hull clearance,
+/// whatever law is active; MPC laws also plan within the first two.
 ///
 /// Only the laws of the active wayline are evaluated each step; the others keep their state
 /// (a PID's integral) but are reset when their waypoint becomes active from inactive, so
@@ -93,6 +94,15 @@ class WaylineGuidance {
   /// MPC laws see mpc.hpp. Non-finite inputs or dt give a safe braking command and a status.
   /// @param ds DS CG state (local frame); @param tauv TAUV CG state; @param dt_s period [s]
   GuidanceOutput step(const KinematicState& ds, const KinematicState& tauv, double dt_s) noexcept;
+
+  /// Forgets every law's state (PID integrals, MPC warm starts) as if no waypoint had been
+  /// active: each law starts clean when next used. Keeps the envelope counters. For a DS that
+  /// was not steered for a while (a hold, sim/include/mobidock/sim/trial.hpp).
+  void resetLaws() noexcept;
+  /// The keep-clear limit alone (safety_envelope.hpp) on a command that is not the guidance's,
+  /// e.g. a hold's brake: the DS backs off a TAUV closing on it. Counted in the envelope
+  /// counters (hold_steps). Disabled or not configured: a_cmd unchanged. Real-time safe.
+  EnvelopeResult holdKeepClear(const KinematicState& ds, const KinematicState& tauv, const Vec3& a_cmd) noexcept;
 
   int waypointCount() const { return n_; }
   /// Safety-envelope counts since configure() or reset().

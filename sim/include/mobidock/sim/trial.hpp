@@ -19,7 +19,13 @@
 /// thrust and the guidance is not stepped (DsHold::kNoDsNav); while the filter reports the
 /// TAUV's track lost (estimation::TrackStatus::kLost) it brakes to rest in the water,
 /// a = -v_water / kHoldBrakeTauS, w_dot = -w / kHoldBrakeTauS, the guidance not stepped
-/// (DsHold::kTrackLost). Both are counted in TrialResult.
+/// (DsHold::kTrackLost), except that the brake passes the safety envelope's keep-clear limit
+/// against the filter's TAUV prediction (WaylineGuidance::holdKeepClear): a TAUV predicted to
+/// close on the DS makes it back off. A DS without its own navigation has no basis for that
+/// and stays at zero thrust. Both holds are counted in TrialResult. Leaving a hold, the laws
+/// start clean (WaylineGuidance::resetLaws: no PID integral, no MPC warm start from before
+/// the hold); the envelope counters carry on. The keep-clear limit's hulls are the boxes of
+/// the vehicles' URDF collision shapes (the DS a box, the TAUV a capsule along its x axis).
 
 #include "mobidock/comms/measurement_bus.hpp"
 #include "mobidock/control/ds_controller.hpp"
@@ -148,6 +154,7 @@ class Trial {
   estimation::Measurement ds_nav_;  // latest DS navigation fix
   bool have_ds_nav_ = false;
   double ds_nav_arrival_s_ = 0.0;   // when it arrived
+  DsHold prev_hold_ = DsHold::kNone;  // the previous period's, to reset the laws on leaving a hold
   double sum2_abs_ = 0.0, sum2_close_ = 0.0, sum2_far_ = 0.0;
   int n_abs_ = 0, n_close_ = 0, n_far_ = 0;
 };

@@ -1,0 +1,67 @@
+# SPDX-License-Identifier: Apache-2.0
+# Campaign case 3554 of base seed 1 (mobidock_campaign --print-case 3554), trial seed
+# 10151713264727101752, cut to 45 s: a TAUV on 2.8 deg of rudder in a 1.17 m/s current turns
+# its mid-body into the side of the DS at 28 s (0.31 m/s hull contact without the keep-clear
+# limit, docs/campaign.md). test/sim/trial_test.cpp: KeepClear*.
+name: tauv_turns_into_ds
+duration_s: 45
+origin:
+  latitude_deg: -19.0062
+  longitude_deg: -76.7796
+tauv:
+  start:
+    x: -20.1
+    y: -96.30000000000001
+    z: -49.6
+    yaw_deg: 0.9
+  speed_mps: 0.55
+  rudder_deg: 2.8000000000000003
+ds:
+  start_offset:
+    x: -6.1000000000000005
+    y: 14.600000000000001
+    z: 6.800000000000001
+    yaw_deg: -111.2
+current:
+  east_mps: -0.9500000000000001
+  north_mps: 0.6880000000000001
+sensors:
+  ds_nav:
+    position_sigma_m: 0.025
+    position_tau_s: 172
+    position_white_sigma_m: 0.0034000000000000002
+    velocity_sigma_mps: 0.0067
+    attitude_sigma_deg: 0.188
+    latency_s: 0.27
+  usbl:
+    rate_hz: 1.2000000000000002
+    latency_s: 0.1
+    range_sigma_m: 0.33
+    bearing_sigma_deg: 1.78
+    outlier_probability: 0.001
+  telemetry:
+    rate_hz: 1.55
+    latency_s: 0.15000000000000002
+    position_sigma_m: 0.48
+    velocity_sigma_mps: 0.05
+    attitude_sigma_deg: 0.87
+  sv_usbl:
+    enabled: true
+    rate_hz: 0.54
+    latency_s: 2.25
+    base_sigma_m: 1.84
+    loss_probability: 0.27
+  marker:
+    max_range_m: 3.4000000000000004
+    visibility_m: 7.9
+    half_fov_deg: 57.5
+    rate_hz: 11
+    sigma_m: 0.031
+    angle_sigma_deg: 0.32
+guidance:
+  close_range: pid
+simulation:
+  physics_dt_s: 0.005
+  control_dt_s: 0.05
+  log_dt_s: 0.05
+  abort_distance_m: 212
