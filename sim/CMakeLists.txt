@@ -51,3 +51,7 @@ add_executable(mobidock_campaign apps/campaign_main.cpp)
 target_link_libraries(mobidock_campaign PRIVATE mobidock_sim)
 target_compile_options(mobidock_campaign PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 install(TARGETS mobidock_campaign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Where the hulls met in the campaign's collisions (docs/campaign.md); a diagnostic, not installed.
+add_executable(mobidock_contact_report apps/contact_report_main.cpp)
+target_link_libraries(mobidock_contact_report PRIVATE mobidock_sim)
+target_compile_options(mobidock_contact_report PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
