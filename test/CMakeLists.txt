@@ -57,6 +57,7 @@ add_executable(mobidock_planning_tests
   planning/path_test.cpp
   planning/negotiation_test.cpp
   planning/path_follower_test.cpp
+  planning/trajectory_message_test.cpp
 )
 target_link_libraries(mobidock_planning_tests PRIVATE mobidock::core GeographicLib::GeographicLib Boost::headers
   GTest::gtest_main)
