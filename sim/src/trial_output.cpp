@@ -68,6 +68,10 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   env.set("limited", static_cast<std::uint64_t>(r.envelope.limited));
   env.set("saturated", static_cast<std::uint64_t>(r.envelope.saturated));
   env.set("max_correction_mps2", r.envelope.max_correction_mps2);
+  env.set("keep_clear", static_cast<std::uint64_t>(r.envelope.keep_clear));
+  env.set("hold_steps", static_cast<std::uint64_t>(r.envelope.hold_steps));
+  env.set("min_clearance_m", r.envelope.min_clearance_m);
+  env.set("max_hull_excess_mps", r.envelope.max_hull_excess_mps);
   j.setObject("envelope", env);
   io::JsonSummary est;
   est.set("tauv_position_rms_m", r.tauv_abs_rms_m);

@@ -231,6 +231,18 @@ TEST(TrialCli, LargestSeedIsRecordedExactly) {
   EXPECT_NE(r.out.find("seed 18446744073709551615,"), std::string::npos) << r.out;
 }
 
+TEST(TrialCli, SummaryReportsTheKeepClearCounters) {
+  const Scratch scratch("keep_clear_fields");
+  const fs::path& dir = scratch.path;
+  const fs::path scenario = shortScenario(dir, "short");
+  const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot", "--out", "o"});
+  ASSERT_EQ(r.exit_code, 3) << r.err;
+  const std::string summary = slurp(dir / "o" / "summary.json");
+  for (const char* key : {"\"keep_clear\": ", "\"hold_steps\": ", "\"min_clearance_m\": ", "\"max_hull_excess_mps\": "}) {
+    EXPECT_NE(summary.find(key), std::string::npos) << key << " missing from\n" << summary;
+  }
+}
+
 TEST(TrialCli, OutThatCannotBeCreatedExitsOneWithAMessage) {
   // docs/trials.md: 1 when an output cannot be written (it was 2, an uncaught filesystem error).
   const Scratch scratch("bad_out");
