@@ -42,8 +42,12 @@ find_package(nlohmann_json 3 REQUIRED)
 # Boost.Geometry (header-only, libboost-dev) for the negotiation's polygons; only src/planning
 # includes it, so the public headers stay Boost-free.
 find_package(Boost 1.71 REQUIRED)
+# libsodium (libsodium-dev) for the wire format's message authentication (docs/comms.md);
+# private to the core: only src/comms includes sodium.h.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
-# ---- mobidock::core (Eigen, NLopt, GeographicLib, Boost.Geometry; no ROS, no Bullet)
+# ---- mobidock::core (Eigen, NLopt, GeographicLib, Boost.Geometry, libsodium; no ROS, no Bullet)
 add_library(mobidock_core STATIC
   src/geo/geodetic.cpp
   src/guidance/mpc.cpp
@@ -53,6 +57,7 @@ add_library(mobidock_core STATIC
   src/estimation/tauv_filter.cpp
   src/protocol/machine.cpp
   src/protocol/lossy_link.cpp
+  src/comms/wire.cpp
   src/planning/path.cpp
   src/planning/restrictions.cpp
   src/planning/negotiation.cpp
@@ -63,7 +68,8 @@ set_target_properties(mobidock_core PROPERTIES EXPORT_NAME core)
 target_include_directories(mobidock_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE GeographicLib::GeographicLib Boost::headers)
+target_link_libraries(mobidock_core PUBLIC Eigen3::Eigen NLopt::nlopt PRIVATE GeographicLib::GeographicLib Boost::headers
+  PkgConfig::SODIUM)
 target_compile_options(mobidock_core PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 # GCC 12 reports -Wmaybe-uninitialized inside Boost 1.74's rescale policy when Boost.Geometry's
 # overlay is inlined into our code (a false positive in the library, not ours).

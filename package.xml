@@ -17,6 +17,7 @@
   <depend>boost</depend>
   <depend>yaml-cpp</depend>
   <depend>nlohmann-json-dev</depend>
+  <depend>libsodium-dev</depend>
   <depend>bullet</depend>
   <depend>urdfdom</depend>
   <depend>tinyxml2</depend>

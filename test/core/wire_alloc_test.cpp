@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: Apache-2.0
+// seal, open, encodeFrame and decodeFrame allocate nothing: a counting global operator new
+// (the pattern of protocol_alloc_test.cpp) around every message type, valid and corrupt.
+// libsodium's HMAC keeps its state on the stack (crypto_auth_hmacsha512256_state).
+#include "wire_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace mobidock::comms {
+namespace {
+
+using namespace test;
+
+TEST(WireAlloc, CounterSeesAnAllocation) {  // the hook works, so a 0 below means something
+  g_allocations = 0;
+  g_counting = true;
+  auto p = std::make_unique<int>(3);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 1);
+  EXPECT_EQ(*p, 3);
+}
+
+TEST(WireAlloc, SealOpenEncodeDecodeAllocateNothing) {
+  auto tx = std::make_unique<std::array<WireEndpoint, protocol::kPartyCount>>();
+  auto rx = std::make_unique<WireEndpoint>();
+  for (std::size_t i = 0; i < protocol::kPartyCount; ++i) ASSERT_TRUE((*tx)[i].configure(params(static_cast<Party>(i))));
+  WireParams listener = params(Party::kSv);
+  ASSERT_TRUE(rx->configure(listener));
+  const auto samples = allSamples();
+  std::array<std::uint8_t, kMaxFrameBytes> buf{};
+  const WireKey key{9, keyBytes(0)};
+  long accepted = 0, rejected = 0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int round = 0; round < 50; ++round) {
+    for (const Message& m : samples) {
+      const WireResult s = (*tx)[static_cast<std::size_t>(m.header.sender)].seal(m, buf.data(), buf.size());
+      Message out;
+      if (m.header.sender != Party::kSv) accepted += rx->open(buf.data(), s.bytes, out).ok() ? 1 : 0;
+      accepted += decodeFrame(buf.data(), s.bytes, &key, 1, out).ok() ? 1 : 0;
+      buf[s.bytes / 2] ^= 0x10;
+      rejected += decodeFrame(buf.data(), s.bytes, &key, 1, out).ok() ? 0 : 1;
+      rejected += rx->open(buf.data(), s.bytes - 1, out).ok() ? 0 : 1;
+      std::array<std::uint8_t, kMaxFrameBytes> payload{};
+      (void)encodePayload(m, payload.data(), payload.size());
+    }
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(accepted, 50 * 15);
+  EXPECT_EQ(rejected, 2 * 50 * 15);
+}
+
+}  // namespace
+}  // namespace mobidock::comms

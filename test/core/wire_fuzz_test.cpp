@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: Apache-2.0
+// A seeded mutation fuzz of the frame decoder (docs/comms.md): bit flips, interesting byte
+// values, truncations, extensions, splices of two valid frames and forged length fields,
+// half of them re-signed with the right key so that the mutations reach the field checks
+// behind the MAC. Every input lies in a heap block of exactly its size, so the sanitizer
+// build (MOBIDOCK_SANITIZE) reports any read past its end. Asserts: no crash, every accepted
+// frame re-encodes to the very same bytes, and each kind of rejection was reached.
+// MOBIDOCK_WIRE_FUZZ_ITERS overrides the 200,000 inputs.
+#include "wire_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace mobidock::comms {
+namespace {
+
+using namespace test;
+
+std::vector<std::vector<std::uint8_t>> corpus() {
+  std::vector<std::vector<std::uint8_t>> out;
+  std::mt19937_64 rng(5);
+  std::array<std::uint8_t, kMaxFrameBytes> buf{};
+  std::uint32_t counter = 1;
+  for (int variant = 0; variant < 4; ++variant) {
+    for (Message m : allSamples()) {
+      if (auto* t = std::get_if<protocol::Trajectory>(&m.body)) {
+        t->count = static_cast<std::uint8_t>(variant == 3 ? protocol::kMaxPathSegments : variant);
+        for (std::size_t i = 3; i < t->count; ++i) t->segments[i] = t->segments[i % 3];
+      }
+      m.header.seq = static_cast<std::uint32_t>(rng());
+      const WireResult r = encodeFrame(m, counter++, 9, keyBytes(0), buf.data(), buf.size());
+      EXPECT_TRUE(r.ok());
+      out.emplace_back(buf.begin(), buf.begin() + static_cast<long>(r.bytes));
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> mutate(const std::vector<std::vector<std::uint8_t>>& seeds, std::mt19937_64& rng) {
+  const auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
+  std::vector<std::uint8_t> w = seeds[pick(seeds.size())];
+  static constexpr std::uint8_t kInteresting[] = {0x00, 0x01, 0x02, 0x03, 0x0F, 0x10, 0x11, 0x12,
+                                                  0x7F, 0x80, 0xFE, 0xFF, 0xB8, 0xB9, 0x7A, 0x85};
+  const int rounds = 1 + static_cast<int>(pick(3));
+  for (int k = 0; k < rounds; ++k) {
+    switch (pick(6)) {
+      case 0:  // bit flips
+        for (std::size_t j = 0, n = 1 + pick(8); j < n && !w.empty(); ++j) {
+          w[pick(w.size())] ^= static_cast<std::uint8_t>(1u << pick(8));
+        }
+        break;
+      case 1:  // interesting values
+        for (std::size_t j = 0, n = 1 + pick(4); j < n && !w.empty(); ++j) {
+          w[pick(w.size())] = pick(4) == 0 ? static_cast<std::uint8_t>(rng()) : kInteresting[pick(16)];
+        }
+        break;
+      case 2:  // truncation
+        w.resize(pick(w.size() + 1));
+        break;
+      case 3:  // extension
+        for (std::size_t j = 0, n = 1 + pick(32); j < n; ++j) w.push_back(static_cast<std::uint8_t>(rng()));
+        break;
+      case 4: {  // splice: a prefix of this frame and a suffix of another
+        const auto& b = seeds[pick(seeds.size())];
+        w.resize(pick(w.size() + 1));
+        w.insert(w.end(), b.begin() + static_cast<long>(pick(b.size() + 1)), b.end());
+        break;
+      }
+      default:  // a random length field
+        if (w.size() >= 7) {
+          const std::size_t len = pick(2) == 0 ? w.size() + pick(5) - 2 : pick(600);
+          w[5] = static_cast<std::uint8_t>(len & 0xFF);
+          w[6] = static_cast<std::uint8_t>((len >> 8) & 0xFF);
+        }
+        break;
+    }
+  }
+  if (pick(2) == 0 && w.size() >= kFrameHeaderBytes + kTagBytes) {  // a key holder's malformed frame
+    if (pick(2) == 0) {
+      w[5] = static_cast<std::uint8_t>(w.size() & 0xFF);
+      w[6] = static_cast<std::uint8_t>((w.size() >> 8) & 0xFF);
+    }
+    retag(w.data(), w.size(), keyBytes(0));
+  }
+  return w;
+}
+
+long iterations() {
+  const char* env = std::getenv("MOBIDOCK_WIRE_FUZZ_ITERS");
+  return env != nullptr ? std::atol(env) : 200000;
+}
+
+TEST(WireFuzz, MutatedFramesNeverCrashAndAcceptedOnesReencodeIdentically) {
+  const auto seeds = corpus();
+  std::mt19937_64 rng(20261215);
+  const WireKey keys[] = {{9, keyBytes(0)}, {4, keyBytes(99)}};
+  std::array<long, kWireStatusCount> seen{};
+  std::array<std::uint8_t, kMaxFrameBytes> re{};
+  long mismatches = 0;
+  const long n = iterations();
+  for (long i = 0; i < n; ++i) {
+    const std::vector<std::uint8_t> w = mutate(seeds, rng);
+    // Exactly sized heap block (nullptr for the empty input): a read past the end is an
+    // ASan report in the sanitizer build.
+    std::unique_ptr<std::uint8_t[]> exact(w.empty() ? nullptr : new std::uint8_t[w.size()]);
+    if (!w.empty()) std::copy(w.begin(), w.end(), exact.get());
+    Message out;
+    const WireResult r = decodeFrame(exact.get(), w.size(), keys, 2, out);
+    ASSERT_LT(static_cast<std::size_t>(r.status), kWireStatusCount);
+    ++seen[static_cast<std::size_t>(r.status)];
+    if (!r.ok()) continue;
+    EXPECT_EQ(r.bytes, w.size());
+    const WireResult e = encodeFrame(out, r.counter, w[4], keys[w[4] == 9 ? 0 : 1].key, re.data(), re.size());
+    const bool same = e.ok() && e.bytes == w.size() && std::equal(w.begin(), w.end(), re.begin());
+    if (!same && ++mismatches <= 5) {
+      ADD_FAILURE() << "input " << i << " accepted but re-encodes differently: " << toString(e.status) << " "
+                    << toString(e.field) << ", " << e.bytes << " vs " << w.size() << " bytes";
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+  std::string summary;
+  for (std::size_t s = 0; s < kWireStatusCount; ++s) {
+    summary += std::string(toString(static_cast<WireStatus>(s))) + "=" + std::to_string(seen[s]) + " ";
+  }
+  std::printf("wire fuzz: %ld inputs: %s\n", n, summary.c_str());
+  if (n >= 100000) {  // the full run must have reached every decoder outcome
+    for (WireStatus s : {WireStatus::kOk, WireStatus::kTruncated, WireStatus::kBadVersion, WireStatus::kBadType,
+                         WireStatus::kBadLength, WireStatus::kUnknownKey, WireStatus::kBadMac, WireStatus::kBadField}) {
+      EXPECT_GT(seen[static_cast<std::size_t>(s)], 0) << toString(s);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mobidock::comms
