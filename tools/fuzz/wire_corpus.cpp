@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: Apache-2.0
+// Writes the libFuzzer seed corpus for wire_fuzz: one valid frame of every message type (a
+// trajectory with 0, 1, 3 and 16 segments), each with selector byte 1 (re-sign) and 0.
+//   wire_corpus <dir>
+#include "wire_fixtures.hpp"
+
+#include <cstdio>
+#include <string>
+
+int main(int argc, char** argv) {
+  using namespace mobidock::comms;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: wire_corpus <dir>\n");
+    return 2;
+  }
+  int written = 0;
+  std::uint32_t counter = 1;
+  for (int variant = 0; variant < 4; ++variant) {
+    for (auto m : test::allSamples()) {
+      auto* t = std::get_if<mobidock::protocol::Trajectory>(&m.body);
+      if (t != nullptr) {
+        static constexpr std::uint8_t kCounts[] = {0, 1, 3, 16};
+        t->count = kCounts[variant];
+        for (std::size_t i = 3; i < t->count; ++i) t->segments[i] = t->segments[i % 3];
+      } else if (variant != 0) {
+        continue;
+      }
+      std::uint8_t buf[kMaxFrameBytes + 1];
+      const WireResult r = encodeFrame(m, counter++, 9, test::keyBytes(0), buf + 1, kMaxFrameBytes);
+      if (!r.ok()) return 1;
+      for (std::uint8_t sel : {std::uint8_t{0}, std::uint8_t{1}}) {
+        buf[0] = sel;
+        const std::string path = std::string(argv[1]) + "/seed_" + std::to_string(written++);
+        std::FILE* f = std::fopen(path.c_str(), "wb");
+        if (f == nullptr || std::fwrite(buf, 1, r.bytes + 1, f) != r.bytes + 1) return 1;
+        std::fclose(f);
+      }
+    }
+  }
+  std::printf("wire_corpus: %d seeds in %s\n", written, argv[1]);
+  return 0;
+}

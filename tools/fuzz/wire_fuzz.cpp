@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: Apache-2.0
+// libFuzzer target for the wire decoder (docs/comms.md; run by launch_scripts/fuzz_wire.sh).
+// Input: one selector byte, then the frame. Selector bit 0 set: the frame's tag is first
+// overwritten with the right one for the fuzz key, so that the fuzzer explores the field
+// checks behind the MAC (a key holder's malformed frame); clear: the frame is taken as is
+// (a forger's). The frame lies in a heap block of exactly its size, so AddressSanitizer
+// reports a read past its end. An accepted frame must re-encode to the very same bytes.
+#include "mobidock/comms/wire.hpp"
+
+#include <sodium.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+namespace {
+
+using namespace mobidock::comms;
+
+WireKeyBytes fuzzKey() {
+  WireKeyBytes k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(i);  // the seeds' key (key id 9)
+  return k;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  static const WireKey keys[] = {{9, fuzzKey()}, {4, WireKeyBytes{1, 2, 3}}};
+  const bool resign = (data[0] & 1u) != 0;
+  const std::size_t n = size - 1;
+  std::unique_ptr<std::uint8_t[]> frame(n == 0 ? nullptr : new std::uint8_t[n]);
+  if (n != 0) std::memcpy(frame.get(), data + 1, n);
+  if (resign && n >= kTagBytes) {
+    unsigned char full[crypto_auth_hmacsha512256_BYTES];
+    crypto_auth_hmacsha512256(full, frame.get(), n - kTagBytes, keys[0].key.data());
+    std::memcpy(frame.get() + n - kTagBytes, full, kTagBytes);
+  }
+  mobidock::protocol::Message out;
+  const WireResult r = decodeFrame(frame.get(), n, keys, 2, out);
+  if (static_cast<std::size_t>(r.status) >= kWireStatusCount) std::abort();
+  if (!r.ok()) return 0;
+  std::uint8_t re[kMaxFrameBytes];
+  const WireKeyBytes& key = frame[4] == 9 ? keys[0].key : keys[1].key;
+  const WireResult e = encodeFrame(out, r.counter, frame[4], key, re, sizeof re);
+  if (!e.ok() || e.bytes != n || std::memcmp(re, frame.get(), n) != 0) {
+    std::fprintf(stderr, "accepted frame re-encodes differently: %s %s\n", toString(e.status), toString(e.field));
+    std::abort();
+  }
+  return 0;
+}
