@@ -50,7 +50,9 @@ TEST(WireAlloc, CounterSeesAnAllocation) {  // the hook works, so a 0 below mean
 TEST(WireAlloc, SealOpenEncodeDecodeAllocateNothing) {
   auto tx = std::make_unique<std::array<WireEndpoint, protocol::kPartyCount>>();
   auto rx = std::make_unique<WireEndpoint>();
-  for (std::size_t i = 0; i < protocol::kPartyCount; ++i) ASSERT_TRUE((*tx)[i].configure(params(static_cast<Party>(i))));
+  for (std::size_t i = 0; i < protocol::kPartyCount; ++i) {
+    ASSERT_TRUE((*tx)[i].configure(params(static_cast<Party>(i))));
+  }
   WireParams listener = params(Party::kSv);
   ASSERT_TRUE(rx->configure(listener));
   const auto samples = allSamples();

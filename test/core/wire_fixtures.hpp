@@ -89,7 +89,9 @@ inline Message sample(MsgType t, Party sender) {
     case MsgType::kDisengaged: m.body = Disengaged{Outcome::kDone, Reason::kClearanceTimeout}; break;
     case MsgType::kCancel: m.body = Cancel{Reason::kFault}; break;
     case MsgType::kOperatorCommand: m.body = OperatorCommand{OperatorAction::kLoiter}; break;
-    case MsgType::kSvApproval: m.body = SvApproval{MsgType::kDockingRequest, SvRestrictions{150.5, -3.25, 4.75, 999.999}}; break;
+    case MsgType::kSvApproval:
+      m.body = SvApproval{MsgType::kDockingRequest, SvRestrictions{150.5, -3.25, 4.75, 999.999}};
+      break;
     case MsgType::kSvDenial: m.body = SvDenial{MsgType::kTrajectory, Reason::kBorder}; break;
     default: break;
   }

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <vector>
 
 namespace mobidock::comms {
@@ -521,6 +523,48 @@ TEST(ReplayWindow, ShiftByTheWholeWindowForgetsEverything) {
   w.commit(std::numeric_limits<std::uint32_t>::max());
   EXPECT_EQ(w.check(std::numeric_limits<std::uint32_t>::max()), WireStatus::kReplay);
   EXPECT_EQ(w.check(std::numeric_limits<std::uint32_t>::max() - 63), WireStatus::kOk);
+}
+
+/// The window against a brute-force model of its rule (every accepted counter kept in a
+/// set; new iff not in it, above 0, and less than kSize behind the highest), over seeded
+/// random streams of fresh, reordered, replayed and old counters.
+TEST(ReplayWindow, AgreesWithABruteForceModelOnRandomStreams) {
+  std::mt19937_64 rng(3);
+  long accepted = 0, replays = 0, stale = 0;
+  for (int stream = 0; stream < 200; ++stream) {
+    ReplayWindow w;
+    std::set<std::uint32_t> seen;
+    std::uint32_t top = 0, next = 1;
+    for (int k = 0; k < 500; ++k) {
+      std::uint32_t c = 0;
+      switch (rng() % 4) {
+        case 0: c = next; next += 1 + static_cast<std::uint32_t>(rng() % 3); break;  // fresh, with gaps
+        case 1: c = next + static_cast<std::uint32_t>(rng() % 80); break;             // a jump ahead
+        default:  // behind the top: inside or outside the window
+          c = top > 0 ? top - static_cast<std::uint32_t>(rng() % std::min<std::uint32_t>(top, 90)) : 0;
+      }
+      next = std::max(next, c + 1);
+      WireStatus model = WireStatus::kOk;
+      if (c == 0 || (top >= c && top - c >= ReplayWindow::kSize)) {
+        model = WireStatus::kStale;
+      } else if (seen.count(c) != 0) {
+        model = WireStatus::kReplay;
+      }
+      ASSERT_EQ(w.check(c), model) << "stream " << stream << " step " << k << " counter " << c << " top " << top;
+      if (model == WireStatus::kOk) {
+        w.commit(c);
+        seen.insert(c);
+        top = std::max(top, c);
+        ++accepted;
+      }
+      replays += model == WireStatus::kReplay;
+      stale += model == WireStatus::kStale;
+      ASSERT_EQ(w.top(), top);
+    }
+  }
+  EXPECT_GT(accepted, 1000);  // each branch of the rule was exercised
+  EXPECT_GT(replays, 1000);
+  EXPECT_GT(stale, 1000);
 }
 
 TEST(WireEndpoint, ReplayedAndReorderedFramesAtTheEndpoint) {
