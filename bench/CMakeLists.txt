@@ -27,3 +27,9 @@ target_compile_options(mobidock_ukf_reference PRIVATE ${MOBIDOCK_WARNINGS} ${MOB
 add_executable(mobidock_ukf_robustness ukf_robustness.cpp)
 target_link_libraries(mobidock_ukf_robustness PRIVATE mobidock::core)
 target_compile_options(mobidock_ukf_robustness PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+
+# The wire format: seal + open per message type (docs/comms.md). Its own executable, core
+# only, so it builds without the simulator.
+add_executable(mobidock_wire_bench wire_bench.cpp)
+target_link_libraries(mobidock_wire_bench PRIVATE mobidock::core benchmark::benchmark_main)
+target_compile_options(mobidock_wire_bench PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

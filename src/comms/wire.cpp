@@ -5,6 +5,7 @@
 #include <sodium.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -385,10 +386,34 @@ WireField getBody(Reader& r, MsgType type, std::size_t segments, Message& m) noe
 
 bool typeOk(std::uint8_t t) noexcept { return t != 0 && enumOk(t, MsgType::kCount); }
 
+static_assert(sizeof(crypto_auth_hmacsha512256_state) == sizeof(WireKeyState::bytes), "WireKeyState holds the state");
+static_assert(alignof(crypto_auth_hmacsha512256_state) <= alignof(WireKeyState), "and is aligned for it");
+
+void keyState(const WireKeyBytes& key, WireKeyState& out) noexcept {
+  crypto_auth_hmacsha512256_state st;
+  crypto_auth_hmacsha512256_init(&st, key.data(), key.size());
+  std::memcpy(out.bytes.data(), &st, sizeof st);
+  sodium_memzero(&st, sizeof st);
+}
+
+/// What makes a tag: the key itself (the stateless calls) or its precomputed state.
+struct Tagger {
+  const WireKeyBytes* key = nullptr;
+  const WireKeyState* state = nullptr;
+};
+
 /// HMAC-SHA-512-256 of `n` bytes, truncated to kTagBytes.
-void tag(const std::uint8_t* in, std::size_t n, const WireKeyBytes& key, std::uint8_t* out) noexcept {
+void tag(const std::uint8_t* in, std::size_t n, const Tagger& t, std::uint8_t* out) noexcept {
   unsigned char full[crypto_auth_hmacsha512256_BYTES];
-  crypto_auth_hmacsha512256(full, in, n, key.data());
+  if (t.state != nullptr) {
+    crypto_auth_hmacsha512256_state st;
+    std::memcpy(&st, t.state->bytes.data(), sizeof st);
+    crypto_auth_hmacsha512256_update(&st, in, n);
+    crypto_auth_hmacsha512256_final(&st, full);
+    sodium_memzero(&st, sizeof st);
+  } else {
+    crypto_auth_hmacsha512256(full, in, n, t.key->data());
+  }
   for (std::size_t i = 0; i < kTagBytes; ++i) out[i] = full[i];
   sodium_memzero(full, sizeof full);
 }
@@ -454,8 +479,10 @@ WireResult decodePayload(MsgType type, Party sender, const std::uint8_t* in, std
   return res;
 }
 
-WireResult encodeFrame(const Message& m, std::uint32_t counter, std::uint8_t key_id, const WireKeyBytes& key,
-                       std::uint8_t* out, std::size_t cap) noexcept {
+namespace {
+
+WireResult encodeFrameWith(const Message& m, std::uint32_t counter, std::uint8_t key_id, const Tagger& key,
+                           std::uint8_t* out, std::size_t cap) noexcept {
   if (m.header.version != protocol::kProtocolVersion) return fail(WireStatus::kBadVersion);
   const MsgType type = m.type();
   if (!typeOk(static_cast<std::uint8_t>(type))) return fail(WireStatus::kBadType);
@@ -484,8 +511,9 @@ WireResult encodeFrame(const Message& m, std::uint32_t counter, std::uint8_t key
   return r;
 }
 
-WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
-                       Message& out) noexcept {
+/// `states`: the keys' precomputed states (index as keys), or nullptr to key each tag afresh.
+WireResult decodeFrameWith(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                           const WireKeyState* states, Message& out) noexcept {
   if (in == nullptr || n < kFrameHeaderBytes) return fail(WireStatus::kTruncated);
   Reader h(in, kFrameHeaderBytes);
   const std::uint8_t wire_version = h.u8();
@@ -504,13 +532,13 @@ WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* key
   if (length < n || length < frameBytes(static_cast<MsgType>(type), 0) || length > kMaxFrameBytes) {
     return fail(WireStatus::kBadLength);
   }
-  const WireKey* key = nullptr;
+  Tagger key;
   for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i) {
-    if (keys[i].id == key_id) key = &keys[i];
+    if (keys[i].id == key_id) key = Tagger{&keys[i].key, states != nullptr ? &states[i] : nullptr};
   }
-  if (key == nullptr) return fail(WireStatus::kUnknownKey);
+  if (key.key == nullptr) return fail(WireStatus::kUnknownKey);
   std::uint8_t expect[kTagBytes];
-  tag(in, length - kTagBytes, key->key, expect);
+  tag(in, length - kTagBytes, key, expect);
   if (sodium_memcmp(expect, in + length - kTagBytes, kTagBytes) != 0) return fail(WireStatus::kBadMac);
   if (counter == 0) return fail(WireStatus::kBadField, WireField::kFrameCounter);
   WireResult r = decodePayload(static_cast<MsgType>(type), static_cast<Party>(sender), in + kFrameHeaderBytes,
@@ -518,6 +546,18 @@ WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* key
   r.counter = counter;
   if (r.ok()) r.bytes = length;
   return r;
+}
+
+}  // namespace
+
+WireResult encodeFrame(const Message& m, std::uint32_t counter, std::uint8_t key_id, const WireKeyBytes& key,
+                       std::uint8_t* out, std::size_t cap) noexcept {
+  return encodeFrameWith(m, counter, key_id, Tagger{&key, nullptr}, out, cap);
+}
+
+WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                       Message& out) noexcept {
+  return decodeFrameWith(in, n, keys, key_count, nullptr, out);
 }
 
 WireStatus ReplayWindow::check(std::uint32_t counter) const noexcept {
@@ -568,8 +608,10 @@ Status WireEndpoint::configure(const WireParams& p) {
   if (!s) return s;
   if (sodium_init() < 0) return Status(StatusCode::kNotConfigured, "libsodium failed to initialise");
   params_ = p;
+  key_states_ = {};
   for (std::size_t i = 0; i < p.key_count; ++i) {
-    if (p.keys[i].id == p.tx_key_id) tx_key_ = p.keys[i].key;
+    keyState(p.keys[i].key, key_states_[i]);
+    if (p.keys[i].id == p.tx_key_id) tx_index_ = i;
   }
   tx_counter_ = 0;
   windows_ = {};
@@ -582,7 +624,8 @@ WireResult WireEndpoint::seal(const Message& m, std::uint8_t* out, std::size_t c
   if (!configured_) return fail(WireStatus::kNotConfigured);
   if (m.header.sender != params_.self) return fail(WireStatus::kBadField, WireField::kSender);
   if (tx_counter_ == std::numeric_limits<std::uint32_t>::max()) return fail(WireStatus::kCounterExhausted);
-  WireResult r = encodeFrame(m, tx_counter_ + 1, params_.tx_key_id, tx_key_, out, cap);
+  const Tagger key{&params_.keys[tx_index_].key, &key_states_[tx_index_]};
+  WireResult r = encodeFrameWith(m, tx_counter_ + 1, params_.tx_key_id, key, out, cap);
   if (r.ok()) ++tx_counter_;
   return r;
 }
@@ -595,7 +638,7 @@ WireResult WireEndpoint::count(WireResult r) noexcept {
 WireResult WireEndpoint::open(const std::uint8_t* in, std::size_t n, Message& out) noexcept {
   if (!configured_) return count(fail(WireStatus::kNotConfigured));
   Message m;
-  WireResult r = decodeFrame(in, n, params_.keys.data(), params_.key_count, m);
+  WireResult r = decodeFrameWith(in, n, params_.keys.data(), params_.key_count, key_states_.data(), m);
   if (!r.ok()) return count(r);
   // Our own frames heard back (or replayed at us) are never acted on.
   if (m.header.sender == params_.self) return count(fail(WireStatus::kBadField, WireField::kSender));

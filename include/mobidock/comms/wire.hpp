@@ -206,6 +206,13 @@ struct WireKey {
   WireKeyBytes key{};
 };
 
+/// A key's HMAC state after the key block (libsodium's crypto_auth_hmacsha512256_state,
+/// opaque here; its size is checked in wire.cpp), computed once at configure(): each tag then
+/// costs two SHA-512 compressions fewer (bench/wire_bench.cpp, docs/comms.md).
+struct alignas(16) WireKeyState {
+  std::array<unsigned char, 416> bytes{};
+};
+
 /// The message part of a frame (message header and body, no frame header, no tag):
 /// `out` gets kMessageHeaderBytes + bodyBytes(type) bytes. Checks every field as the
 /// decoder does; kBadField names the first that cannot be represented.
@@ -278,7 +285,8 @@ class WireEndpoint {
 
   bool configured_ = false;
   WireParams params_{};
-  WireKeyBytes tx_key_{};
+  std::array<WireKeyState, kMaxKeys> key_states_{};  ///< per params_.keys entry
+  std::size_t tx_index_ = 0;                          ///< params_.keys index of tx_key_id
   std::uint32_t tx_counter_ = 0;  ///< last counter sent (0: none)
   std::array<ReplayWindow, protocol::kPartyCount> windows_{};
   WireStats stats_{};
