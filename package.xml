@@ -24,6 +24,7 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>benchmark</test_depend>
+  <test_depend>spin</test_depend>
 
   <export>
     <build_type>catkin</build_type>

@@ -10,6 +10,7 @@ core_pkgs=(
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libgeographiclib-dev libyaml-cpp-dev
   nlohmann-json3-dev libbullet-dev liburdfdom-dev libtinyxml2-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  spin
   python3-matplotlib python3-numpy python3-scipy python3-venv
 )
 ros_pkgs=(

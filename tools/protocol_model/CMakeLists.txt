@@ -1,0 +1,24 @@
+# SPDX-License-Identifier: Apache-2.0
+# The docking protocol's Promela model, generated from the transition table, checked with spin.
+# Added from test/CMakeLists.txt. When spin or a C compiler is missing, the tests are still
+# registered and fail with a message naming the package, so a machine without them cannot pass.
+add_executable(mobidock_promela promela_main.cpp promela_model.cpp)
+target_link_libraries(mobidock_promela PRIVATE mobidock::core)
+target_compile_options(mobidock_promela PRIVATE ${MOBIDOCK_WARNINGS})
+
+find_program(MOBIDOCK_SPIN spin DOC "spin model checker (Debian package spin)")
+# pan.c is C; the project itself only enables C++, so find the compiler instead of enabling C.
+find_program(MOBIDOCK_PAN_CC NAMES cc gcc clang DOC "C compiler for spin's pan.c verifier")
+if(NOT MOBIDOCK_SPIN)
+  message(WARNING "mobidock: spin not found; the protocol_model_* tests will fail until the Debian package "
+    "spin is installed (launch_scripts/install_deps.sh)")
+endif()
+
+foreach(mode IN ITEMS verify defects)
+  add_test(NAME protocol_model_${mode}
+    COMMAND ${CMAKE_COMMAND}
+      -DGENERATOR=$<TARGET_FILE:mobidock_promela> -DSPIN=${MOBIDOCK_SPIN} -DCC=${MOBIDOCK_PAN_CC}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/spin_${mode} -DMODE=${mode}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_spin.cmake)
+  set_tests_properties(protocol_model_${mode} PROPERTIES TIMEOUT 600)
+endforeach()

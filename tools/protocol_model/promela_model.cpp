@@ -1,0 +1,695 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "promela_model.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstddef>
+#include <map>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace mobidock::protocol_model {
+namespace {
+
+using protocol::Dest;
+using protocol::Effect;
+using protocol::Gate;
+using protocol::Guard;
+using protocol::MsgType;
+using protocol::OperatorAction;
+using protocol::Outcome;
+using protocol::Party;
+using protocol::State;
+using protocol::TimerOp;
+using protocol::Trigger;
+
+constexpr int kParties = static_cast<int>(protocol::kPartyCount);
+
+std::string upper(const char* s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return out;
+}
+std::string sName(State s) { return "S_" + upper(protocol::toString(s)); }
+std::string mName(MsgType m) { return "M_" + upper(protocol::toString(m)); }
+std::string pName(Party p) { return upper(protocol::toString(p)); }
+int pIdx(Party p) { return static_cast<int>(p); }
+
+/// How the model produces each trigger. Exhaustive on purpose: a new Trigger does not compile
+/// (-Wswitch -Werror) until it is given a meaning here.
+enum class TriggerKind { kMessage, kEnvFree, kStart, kCancel, kOperator, kTimeout, kLinkLost, kAttemptEnded };
+TriggerKind kindOf(Trigger t) {
+  switch (t) {
+    case Trigger::kRxDockingRequest:
+    case Trigger::kRxModalities:
+    case Trigger::kRxAccept:
+    case Trigger::kRxReject:
+    case Trigger::kRxTrajectory:
+    case Trigger::kRxTrajectoryAck:
+    case Trigger::kRxApproachStart:
+    case Trigger::kRxDocked:
+    case Trigger::kRxDisengage:
+    case Trigger::kRxDisengaged:
+    case Trigger::kRxCancel:
+    case Trigger::kRxSvDenial: return TriggerKind::kMessage;
+    case Trigger::kCmdStart: return TriggerKind::kStart;
+    case Trigger::kCmdPlanReady:
+    case Trigger::kCmdPlanFailed:
+    case Trigger::kCmdLatched:
+    case Trigger::kCmdClear: return TriggerKind::kEnvFree;
+    case Trigger::kCmdCancel: return TriggerKind::kCancel;
+    case Trigger::kOpApprove:
+    case Trigger::kOpDeny:
+    case Trigger::kOpRetry:
+    case Trigger::kOpLoiter:
+    case Trigger::kOpRelease: return TriggerKind::kOperator;
+    case Trigger::kTimeout: return TriggerKind::kTimeout;
+    case Trigger::kLinkLost: return TriggerKind::kLinkLost;
+    case Trigger::kAttemptEnded: return TriggerKind::kAttemptEnded;
+    case Trigger::kCount: break;
+  }
+  return TriggerKind::kEnvFree;
+}
+
+/// The message a kRx* trigger consumes (the engine's rxTrigger, inverted).
+MsgType rxType(Trigger t) {
+  switch (t) {
+    case Trigger::kRxDockingRequest: return MsgType::kDockingRequest;
+    case Trigger::kRxModalities: return MsgType::kModalities;
+    case Trigger::kRxAccept: return MsgType::kAccept;
+    case Trigger::kRxReject: return MsgType::kReject;
+    case Trigger::kRxTrajectory: return MsgType::kTrajectory;
+    case Trigger::kRxTrajectoryAck: return MsgType::kTrajectoryAck;
+    case Trigger::kRxApproachStart: return MsgType::kApproachStart;
+    case Trigger::kRxDocked: return MsgType::kDocked;
+    case Trigger::kRxDisengage: return MsgType::kDisengage;
+    case Trigger::kRxDisengaged: return MsgType::kDisengaged;
+    case Trigger::kRxCancel: return MsgType::kCancel;
+    case Trigger::kRxSvDenial: return MsgType::kSvDenial;
+    default: return MsgType::kNone;
+  }
+}
+
+/// Operator actions carried by OperatorCommand, and the trigger each fires at the receiver
+/// (the engine's dispatch of kOperatorCommand).
+Trigger opTrigger(OperatorAction a) {
+  switch (a) {
+    case OperatorAction::kApprove: return Trigger::kOpApprove;
+    case OperatorAction::kDeny: return Trigger::kOpDeny;
+    case OperatorAction::kRetry: return Trigger::kOpRetry;
+    case OperatorAction::kLoiter: return Trigger::kOpLoiter;
+    case OperatorAction::kRelease: return Trigger::kOpRelease;
+    case OperatorAction::kCancel: return Trigger::kCmdCancel;
+    case OperatorAction::kCount: break;
+  }
+  return Trigger::kCount;
+}
+
+std::string restingExpr(const std::string& s) {
+  std::string e;
+  for (std::size_t i = 0; i < protocol::kStateCount; ++i) {
+    const auto st = static_cast<State>(i);
+    if (!protocol::isResting(st)) continue;
+    e += (e.empty() ? "" : " || ") + s + " == " + sName(st);
+  }
+  return "(" + e + ")";
+}
+
+/// Which guards need a nondeterministic choice made before a row chain is tried.
+bool usesEnvOk(Guard g) {
+  return g == Guard::kModalitiesOk || g == Guard::kModalitiesBad || g == Guard::kTrajectoryOk ||
+         g == Guard::kTrajectoryBad;
+}
+bool usesVerdict(Guard g) { return g == Guard::kPolicyApprove || g == Guard::kPolicyDeny || g == Guard::kPolicyAsk; }
+
+/// The guard as a Promela expression over the party's variables (me = its index) and the
+/// message context (mt, mp). Exhaustive: a new Guard does not compile until it is modelled.
+std::string guardExpr(Guard g, int me) {
+  const std::string m = std::to_string(me);
+  switch (g) {
+    case Guard::kNone: return "true";
+    case Guard::kRetriesLeft: return "(retries[" + m + "] < MAX_RETRIES)";
+    case Guard::kRetriesExhausted: return "(retries[" + m + "] >= MAX_RETRIES)";
+    case Guard::kModalitiesOk: return "(mt == " + mName(MsgType::kModalities) + " && env_ok)";
+    case Guard::kModalitiesBad: return "!(mt == " + mName(MsgType::kModalities) + " && env_ok)";
+    case Guard::kTrajectoryOk: return "(mt == " + mName(MsgType::kTrajectory) + " && env_ok)";
+    case Guard::kTrajectoryBad: return "!(mt == " + mName(MsgType::kTrajectory) + " && env_ok)";
+    case Guard::kPolicyApprove: return "(verdict == V_APPROVE)";
+    case Guard::kPolicyDeny: return "(verdict == V_DENY)";
+    case Guard::kPolicyAsk: return "(verdict == V_ASK)";
+    case Guard::kHeld: return "svh";
+    case Guard::kRestartLeft:
+      return "(cfg_policy == F_RESTART && !linklost[" + m + "] && attempt[" + m + "] <= MAX_RESTARTS)";
+    case Guard::kLoiterPolicy: return "(cfg_policy == F_LOITER)";
+    case Guard::kLinkLostLoiter: return "(linklost[" + m + "] && cfg_linklost == L_LOITER)";
+    case Guard::kLinkLostAwait: return "(linklost[" + m + "] && cfg_linklost == L_AWAIT)";
+    case Guard::kPeerDone: return "(mt == " + mName(MsgType::kDisengaged) + " && mp == 1)";
+    case Guard::kNewerAttempt: return "(mt != " + mName(MsgType::kNone) + " && mat > attempt[" + m + "])";
+    case Guard::kCount: break;
+  }
+  return "false";
+}
+
+class Writer {
+ public:
+  Writer(const std::vector<Transition>& rows, const ModelBounds& b) : rows_(rows), b_(b) {}
+
+  bool write(const std::string& defect, std::string& model, std::string& error) {
+    if (!check(error)) return false;
+    header(defect);
+    globals();
+    channelInlines();
+    for (int p = 0; p < kParties; ++p) partyInlines(static_cast<Party>(p));
+    for (int p = 0; p < kParties; ++p) proctype(static_cast<Party>(p));
+    initAndProperties();
+    if (!error_.empty()) {
+      error = error_;
+      return false;
+    }
+    model = o_.str();
+    return true;
+  }
+
+ private:
+  const std::vector<Transition>& rows_;
+  const ModelBounds& b_;
+  std::ostringstream o_;
+  std::string error_;
+
+  /// What the model's translation needs of the table beyond its own structural rules.
+  bool check(std::string& error) const {
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      const Transition& r = rows_[i];
+      const bool decide = r.effect == Effect::kDecideHeldApprove || r.effect == Effect::kDecideHeldDeny ||
+                          r.effect == Effect::kDecideHeldTimeout;
+      if (decide && kindOf(r.trigger) == TriggerKind::kMessage) {
+        error = "row " + std::to_string(i) + ": a message-triggered row decides a held message (re-dispatch loop)";
+        return false;
+      }
+      if (r.trigger == Trigger::kAttemptEnded && r.to != r.from &&
+          (r.to == State::kRejected || r.to == State::kAborted)) {
+        error = "row " + std::to_string(i) + ": an attempt-ended row enters an attempt end again";
+        return false;
+      }
+      if (r.send == MsgType::kHeartbeat || r.send == MsgType::kSvApproval) {
+        if (r.send == MsgType::kSvApproval && r.party != Party::kSv) {
+          error = "row " + std::to_string(i) + ": only the SV sends SvApproval";
+          return false;
+        }
+      }
+      if (r.send == MsgType::kOperatorCommand && operatorAction(r) == OperatorAction::kCount) {
+        error = "row " + std::to_string(i) + ": cannot tell which OperatorCommand action it sends";
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// The action an OperatorCommand row sends, as the engine's sendFor derives it.
+  static OperatorAction operatorAction(const Transition& r) {
+    if (r.to == State::kLoiter) return OperatorAction::kLoiter;
+    if (r.trigger == Trigger::kOpRetry) return OperatorAction::kRetry;
+    if (r.trigger == Trigger::kOpRelease) return OperatorAction::kRelease;
+    return OperatorAction::kCount;
+  }
+
+  void header(const std::string& defect) {
+    o_ << "/* SPDX-License-Identifier: Apache-2.0\n"
+          " * The docking protocol as Promela, GENERATED by mobidock_promela from\n"
+          " * include/mobidock/protocol/transition_table.hpp (" << rows_.size() << " rows); do not edit.\n"
+          " * docs/protocol_model.md explains the model and how it is checked.\n";
+    if (!defect.empty()) o_ << " * PLANTED DEFECT: " << defect << " (a check must fail on this model)\n";
+    o_ << " *\n"
+          " * Channels: one FIFO per (sender, receiver) pair. Over a whole run they lose at most\n"
+          " * MAX_LOSS messages, duplicate at most MAX_DUP and move at most MAX_REORDER behind a\n"
+          " * later one of the same pair (messages of different senders interleave freely). The\n"
+          " * bounds make the state space finite and let progress happen: with MAX_LOSS +\n"
+          " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire at any moment\n"
+          " * they run (a reply may be late by any amount), so every abort path is explored too.\n"
+          " * Environment: the TAUV asks for recovery at most MAX_STARTS times, any party cancels\n"
+          " * at most MAX_CANCELS times in any state, the link is lost at most MAX_LINK_LOST times,\n"
+          " * the operator at the SV acts at most MAX_OPERATOR times; the planner, the latch, the\n"
+          " * clearance, the TAUV's checks of modalities and trajectory and the SV's verdict on each\n"
+          " * message are free choices.\n"
+          " */\n";
+    o_ << "#define MAX_LOSS " << b_.max_loss << "\n#define MAX_DUP " << b_.max_dup << "\n#define MAX_REORDER "
+       << b_.max_reorder << "\n#define MAX_RETRIES " << b_.max_retries << "\n#define MAX_RESTARTS "
+       << b_.max_restarts << "\n#define MAX_STARTS " << b_.max_starts << "\n#define MAX_CANCELS "
+       << b_.max_cancels << "\n#define MAX_LINK_LOST " << b_.max_link_lost << "\n#define MAX_OPERATOR "
+       << b_.max_operator << "\n#define CAP " << b_.channel_capacity << "\n#define MAXLOG " << b_.max_log << "\n\n";
+    for (int p = 0; p < kParties; ++p) o_ << "#define " << pName(static_cast<Party>(p)) << " " << p << "\n";
+    for (std::size_t i = 0; i < protocol::kStateCount; ++i)
+      o_ << "#define " << sName(static_cast<State>(i)) << " " << i << "\n";
+    for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i)
+      o_ << "#define " << mName(static_cast<MsgType>(i)) << " " << i << "\n";
+    for (std::size_t i = 0; i < static_cast<std::size_t>(Outcome::kCount); ++i)
+      o_ << "#define O_" << upper(protocol::toString(static_cast<Outcome>(i))) << " " << i << "\n";
+    for (std::size_t i = 0; i < static_cast<std::size_t>(OperatorAction::kCount); ++i)
+      o_ << "#define A_" << upper(protocol::toString(static_cast<OperatorAction>(i))) << " " << i << "\n";
+    o_ << "#define V_APPROVE 0\n#define V_DENY 1\n#define V_ASK 2\n"
+          "#define F_REPORT 0\n#define F_RESTART 1\n#define F_LOITER 2\n#define L_LOITER 0\n#define L_AWAIT 1\n"
+          "#define FORCE_NONE 0\n#define FORCE_APPROVE 1\n#define FORCE_DENY 2\n\n";
+  }
+
+  void globals() {
+    o_ << "/* channel (s*3+d): type, seq, payload, ack (d's messages s has in order), attempt */\n"
+          "chan ch[9] = [CAP] of { byte, byte, byte, byte, byte };\n"
+          "byte lost, dups, reord, starts, cancels, lls, ops;   /* budgets used */\n"
+          "byte cfg_policy, cfg_linklost;                       /* failure policy, link-lost state */\n"
+          "byte st[3];            /* protocol state of each party */\n"
+          "bool tmr[3];           /* the state's timer runs */\n"
+          "byte retries[3];       /* timeouts answered by a resend in this wait */\n"
+          "byte seq_out[3];       /* last sequence each party sent */\n"
+          "byte log_t[3*MAXLOG], log_p[3*MAXLOG], log_a[3*MAXLOG]; /* what each sent, for resends */\n"
+          "byte rx[9];            /* rx[me*3+s]: last sequence of s delivered in order to me */\n"
+          "byte acked[9];         /* acked[me*3+r]: my last sequence r acknowledged */\n"
+          "byte appr[9];          /* appr[me*3+w]: sequence of w's last message the SV approved */\n"
+          "bool gh[9]; byte gh_t[9], gh_q[9], gh_p[9], gh_a[9]; /* message of w held for the SV's approval */\n"
+          "bool svh; byte svh_t, svh_s, svh_q, svh_p, svh_a;    /* SV: message held for the operator */\n"
+          "byte forced;           /* SV: verdict forced by an operator decision */\n"
+          "byte outcome[3];       /* outcome each party recorded for its last attempt */\n"
+          "bool linklost[3];      /* link lost in this attempt */\n"
+          "byte attempt[3];\n"
+          "/* ghosts for the properties */\n"
+          "bool fin[3];           /* the party has stopped: nothing in the whole system could move */\n"
+          "bool sv_ok_ack;        /* the SV approved a TrajectoryAck in the current attempt */\n"
+          "bool was_app[3];       /* the party passed through approach in the current attempt */\n"
+          "bool cancelled;        /* a party cancelled (kCmdCancel) */\n"
+          "bool ds_active_at_cancel, ds_backed; /* DS was in an attempt then; DS entered disengaging since */\n\n";
+  }
+
+  void channelInlines() {
+    o_ << "/* One copy onto channel c: lost, delivered, or delivered twice, within the budgets. */\n"
+          "inline xmit(c, t, q, p, k, at) {\n"
+          "  assert(nfull(ch[c]));\n"
+          "  if\n"
+          "  :: ch[c]!t,q,p,k,at\n"
+          "  :: lost < MAX_LOSS -> lost++\n"
+          "  :: dups < MAX_DUP && len(ch[c]) + 2 <= CAP -> dups++; ch[c]!t,q,p,k,at; ch[c]!t,q,p,k,at\n"
+          "  fi\n"
+          "}\n"
+          "/* A sequenced message from me to both others (Dest kOthers), kept for resends. */\n"
+          "inline send_all(me, t, p) {\n"
+          "  assert(seq_out[me] < MAXLOG);\n"
+          "  seq_out[me]++;\n"
+          "  log_t[me*MAXLOG + seq_out[me] - 1] = t; log_p[me*MAXLOG + seq_out[me] - 1] = p;\n"
+          "  log_a[me*MAXLOG + seq_out[me] - 1] = attempt[me];\n"
+          "  k = 0;\n"
+          "  do\n"
+          "  :: k == me -> k++\n"
+          "  :: k < 3 && k != me -> xmit(me*3+k, t, seq_out[me], p, rx[me*3+k], attempt[me]); k++\n"
+          "  :: k >= 3 -> break\n"
+          "  od\n"
+          "}\n"
+          "/* Effect kResend: every message the other has not acknowledged, oldest first. */\n"
+          "inline resend_all(me) {\n"
+          "  k = 0;\n"
+          "  do\n"
+          "  :: k == me -> k++\n"
+          "  :: k < 3 && k != me ->\n"
+          "     j = acked[me*3+k] + 1;\n"
+          "     do\n"
+          "     :: j <= seq_out[me] ->\n"
+          "        xmit(me*3+k, log_t[me*MAXLOG+j-1], j, log_p[me*MAXLOG+j-1], rx[me*3+k], log_a[me*MAXLOG+j-1]); j++\n"
+          "     :: else -> break\n"
+          "     od;\n"
+          "     k++\n"
+          "  :: k >= 3 -> break\n"
+          "  od\n"
+          "}\n\n";
+  }
+
+  std::vector<const Transition*> rowsOf(Party p, State from, Trigger t) const {
+    std::vector<const Transition*> out;
+    for (const Transition& r : rows_)
+      if (r.party == p && r.from == from && r.trigger == t) out.push_back(&r);
+    return out;
+  }
+  std::vector<State> fromStates(Party p, Trigger t) const {
+    std::vector<State> out;
+    for (const Transition& r : rows_)
+      if (r.party == p && r.trigger == t && std::find(out.begin(), out.end(), r.from) == out.end())
+        out.push_back(r.from);
+    return out;
+  }
+  std::set<Trigger> triggersOf(Party p) const {
+    std::set<Trigger> out;
+    for (const Transition& r : rows_)
+      if (r.party == p) out.insert(r.trigger);
+    return out;
+  }
+
+  std::string fireName(Party p, Trigger t) const {
+    return "fire_" + pName(p) + "_" + protocol::toString(t);
+  }
+
+  /// The body of one row: what the engine's apply() does, in its order.
+  void apply(const Transition& r, const std::string& ind) {
+    const int me = pIdx(r.party);
+    const std::string m = std::to_string(me);
+    o_ << ind << "/* row: " << protocol::toString(r.party) << " " << protocol::toString(r.from) << " --"
+       << protocol::toString(r.trigger) << "[" << protocol::toString(r.guard)
+       << (r.gate == Gate::kSvApproval ? ",sv_approved" : "") << "]--> " << protocol::toString(r.to)
+       << (r.send != MsgType::kNone ? std::string(" / ") + protocol::toString(r.send) : std::string()) << " */\n";
+    if (r.effect == Effect::kNewAttempt) {
+      o_ << ind << "attempt[" << m << "]++; outcome[" << m << "] = O_NONE; linklost[" << m << "] = false;\n";
+      o_ << ind << "sv_ok_ack = false;\n";
+    }
+    // The engine's apply(): a message of a newer attempt, taken in a resting state, joins it.
+    if (kindOf(r.trigger) == TriggerKind::kMessage && protocol::isResting(r.from))
+      o_ << ind << "if :: mat > attempt[" << m << "] -> attempt[" << m << "] = mat; outcome[" << m
+         << "] = O_NONE :: else fi;\n";
+    if (r.trigger == Trigger::kRxDockingRequest) o_ << ind << "linklost[" << m << "] = false;\n";
+    if (r.trigger == Trigger::kCmdCancel) {
+      o_ << ind << "cancelled = true; ds_active_at_cancel = !" << restingExpr("st[DS]")
+         << "; ds_backed = (st[DS] == " << sName(State::kDisengaging) << ");\n";
+    }
+    if (r.send != MsgType::kNone) {
+      std::string payload = "0";
+      if (r.send == MsgType::kSvApproval || r.send == MsgType::kSvDenial) payload = "(ms*16 + mq)";
+      if (r.send == MsgType::kDisengaged) payload = r.to == State::kDone ? "1" : "0";
+      if (r.send == MsgType::kOperatorCommand)
+        payload = std::string("A_") + upper(protocol::toString(operatorAction(r)));
+      if (r.send == MsgType::kSvApproval) o_ << ind << "if :: mt == " << mName(MsgType::kTrajectoryAck)
+                                             << " -> sv_ok_ack = true :: else fi;\n";
+      o_ << ind << "send_all(" << m << ", " << mName(r.send) << ", " << payload << ");\n";
+    }
+    switch (r.timer) {
+      case TimerOp::kKeep: break;
+      case TimerOp::kStop: o_ << ind << "tmr[" << m << "] = false;\n"; break;
+      default: o_ << ind << "tmr[" << m << "] = true; retries[" << m << "] = 0;\n"; break;
+    }
+    if (r.effect == Effect::kResend) o_ << ind << "retries[" << m << "]++; resend_all(" << m << ");\n";
+    if (r.effect == Effect::kHold)
+      o_ << ind << "svh = true; svh_t = mt; svh_s = ms; svh_q = mq; svh_p = mp; svh_a = mat;\n";
+    o_ << ind << "st[" << m << "] = " << sName(r.to) << ";\n";
+    if (r.to != r.from) {
+      o_ << ind << "gh[" << me * 3 << "] = false; gh[" << me * 3 + 1 << "] = false; gh[" << me * 3 + 2
+         << "] = false;\n";
+      if (r.party == Party::kSv && r.effect != Effect::kHold) o_ << ind << "svh = false;\n";
+    }
+    const Outcome oc = protocol::outcomeOf(r.to);
+    if (oc != Outcome::kNone) o_ << ind << "outcome[" << m << "] = O_" << upper(protocol::toString(oc)) << ";\n";
+    if (r.to == State::kLoiter || r.to == State::kAwaitOperator)
+      o_ << ind << "if :: linklost[" << m << "] && outcome[" << m << "] == O_NONE -> outcome[" << m
+         << "] = O_ABORTED :: else fi;\n";
+    if (r.to == State::kApproach) o_ << ind << "was_app[" << m << "] = true;\n";
+    if (protocol::isResting(r.to) || r.to == State::kRejected || r.to == State::kAborted)
+      o_ << ind << "was_app[" << m << "] = false;\n";
+    if (r.party == Party::kDs && r.to == State::kDisengaging) o_ << ind << "ds_backed = true;\n";
+    if (r.effect == Effect::kDecideHeldApprove || r.effect == Effect::kDecideHeldDeny ||
+        r.effect == Effect::kDecideHeldTimeout) {
+      const char* f = r.effect == Effect::kDecideHeldApprove ? "FORCE_APPROVE" : "FORCE_DENY";
+      o_ << ind << "if\n" << ind << ":: svh -> svh = false; mt = svh_t; ms = svh_s; mq = svh_q; mp = svh_p; mat = svh_a;\n"
+         << ind << "   forced = " << f << "; dispatch_" << pName(r.party) << "(); forced = FORCE_NONE\n"
+         << ind << ":: else\n" << ind << "fi;\n";
+    }
+    if (r.to == State::kRejected || r.to == State::kAborted)
+      o_ << ind << fireName(r.party, Trigger::kAttemptEnded) << "();\n";
+  }
+
+  /// The rows of one (party, from, trigger) in table order: the first whose guard holds fires;
+  /// a gated row reached without the SV's approval holds the message instead (engine's fire()).
+  void chain(const std::vector<const Transition*>& rs, std::size_t i, const std::string& ind, bool& timeout_stop) {
+    if (i == rs.size()) {
+      o_ << ind << "skip /* no row fires: the trigger is ignored */\n";
+      timeout_stop = true;
+      return;
+    }
+    const Transition& r = *rs[i];
+    const int me = pIdx(r.party);
+    std::string inner = ind;
+    if (r.gate == Gate::kSvApproval) {
+      o_ << ind << "if\n" << ind << ":: appr[" << me << "*3+ms] != mq -> /* held until the SV approves it */\n"
+         << ind << "   gh[" << me << "*3+ms] = true; gh_t[" << me << "*3+ms] = mt; gh_q[" << me
+         << "*3+ms] = mq; gh_p[" << me << "*3+ms] = mp; gh_a[" << me << "*3+ms] = mat\n"
+         << ind << ":: else ->\n";
+      inner = ind + "   ";
+    }
+    o_ << inner << "if\n" << inner << ":: " << guardExpr(r.guard, me) << " ->\n";
+    apply(r, inner + "   ");
+    o_ << inner << ":: else ->\n";
+    chain(rs, i + 1, inner + "   ", timeout_stop);
+    o_ << inner << "fi\n";
+    if (r.gate == Gate::kSvApproval) o_ << ind << "fi\n";
+  }
+
+  /// Nondeterministic inputs a row chain reads, chosen just before it.
+  void choices(const std::vector<const Transition*>& rs, const std::string& ind) {
+    bool ok = false, verdict = false;
+    for (const Transition* r : rs) {
+      ok = ok || usesEnvOk(r->guard);
+      verdict = verdict || usesVerdict(r->guard);
+    }
+    if (ok) o_ << ind << "if :: env_ok = true :: env_ok = false fi;\n";
+    if (verdict)
+      o_ << ind << "if\n" << ind << ":: forced == FORCE_APPROVE -> verdict = V_APPROVE\n" << ind
+         << ":: forced == FORCE_DENY -> verdict = V_DENY\n" << ind
+         << ":: forced == FORCE_NONE -> if :: verdict = V_APPROVE :: verdict = V_DENY :: verdict = V_ASK fi\n"
+         << ind << "fi;\n";
+  }
+
+  /// fire_<P>_<trigger>(): the rows of trigger t, by the party's current state.
+  void fireInline(Party p, Trigger t) {
+    o_ << "inline " << fireName(p, t) << "() {\n  if\n";
+    for (State from : fromStates(p, t)) {
+      const auto rs = rowsOf(p, from, t);
+      o_ << "  :: st[" << pIdx(p) << "] == " << sName(from) << " ->\n";
+      choices(rs, "     ");
+      bool stop = false;
+      chain(rs, 0, "     ", stop);
+    }
+    o_ << "  :: else -> skip /* no row in this state: ignored */\n  fi\n}\n";
+  }
+
+  void partyInlines(Party p) {
+    const auto trig = triggersOf(p);
+    o_ << "/* ==================== " << pName(p) << " ==================== */\n";
+    // Attempt end first: every other row may enter it.
+    if (trig.count(Trigger::kAttemptEnded)) {
+      fireInline(p, Trigger::kAttemptEnded);
+    } else {
+      o_ << "inline " << fireName(p, Trigger::kAttemptEnded) << "() { skip }\n";
+    }
+    for (Trigger t : trig)
+      if (kindOf(t) == TriggerKind::kMessage) fireInline(p, t);
+    // Operator triggers that arrive as an OperatorCommand message (DS, TAUV).
+    if (p != Party::kSv)
+      for (Trigger t : trig)
+        if (kindOf(t) == TriggerKind::kOperator || t == Trigger::kCmdCancel) fireInline(p, t);
+    // dispatch_<P>(): a message delivered in order (mt, ms, mq, mp, mat), the engine's dispatch().
+    const int me = pIdx(p);
+    o_ << "inline dispatch_" << pName(p) << "() {\n  if\n  :: mat < attempt[" << me << "] -> skip /* stale attempt */\n";
+    if (p != Party::kSv) {
+      o_ << "  :: mat >= attempt[" << me << "] && mt == " << mName(MsgType::kSvApproval) << " ->\n"
+         << "     w = mp / 16;\n"
+         << "     if\n"
+         << "     :: (w == DS || w == TAUV) && w != " << me << " ->\n"
+         << "        appr[" << me << "*3+w] = mp % 16;\n"
+         << "        if\n"
+         << "        :: gh[" << me << "*3+w] && gh_q[" << me << "*3+w] == mp % 16 ->\n"
+         << "           gh[" << me << "*3+w] = false; mt = gh_t[" << me << "*3+w]; ms = w; mq = gh_q[" << me
+         << "*3+w]; mp = gh_p[" << me << "*3+w]; mat = gh_a[" << me << "*3+w];\n"
+         << "           dispatch_rx_" << pName(p) << "()\n"
+         << "        :: else\n"
+         << "        fi\n"
+         << "     :: else\n"
+         << "     fi\n";
+      o_ << "  :: mat >= attempt[" << me << "] && mt == " << mName(MsgType::kOperatorCommand) << " ->\n     if\n";
+      for (std::size_t a = 0; a < static_cast<std::size_t>(OperatorAction::kCount); ++a) {
+        const Trigger t = opTrigger(static_cast<OperatorAction>(a));
+        o_ << "     :: mp == A_" << upper(protocol::toString(static_cast<OperatorAction>(a))) << " -> ";
+        if (trig.count(t)) {
+          o_ << fireName(p, t) << "()\n";
+        } else {
+          o_ << "skip\n";
+        }
+      }
+      o_ << "     :: else\n     fi\n";
+    }
+    o_ << "  :: mat >= attempt[" << me << "] && mt != " << mName(MsgType::kSvApproval) << " && mt != "
+       << mName(MsgType::kOperatorCommand) << " -> dispatch_rx_" << pName(p) << "()\n  :: else\n  fi\n}\n";
+    // dispatch_rx_<P>() has to come before dispatch_<P>(): emit it into a separate buffer.
+    std::ostringstream rx;
+    rx << "inline dispatch_rx_" << pName(p) << "() {\n  if\n";
+    for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i) {
+      const auto t = static_cast<MsgType>(i);
+      for (Trigger tr : trig)
+        if (kindOf(tr) == TriggerKind::kMessage && rxType(tr) == t)
+          rx << "  :: mt == " << mName(t) << " -> " << fireName(p, tr) << "()\n";
+    }
+    rx << "  :: else -> skip /* no row takes this message */\n  fi\n}\n";
+    std::string text = o_.str();
+    const std::string marker = "inline dispatch_" + pName(p) + "() {";
+    const auto at = text.rfind(marker);
+    text.insert(at, rx.str());
+    o_.str(text);
+    o_.seekp(0, std::ios_base::end);
+  }
+
+  void proctype(Party p) {
+    const int me = pIdx(p);
+    const std::string m = std::to_string(me);
+    o_ << "proctype P_" << pName(p) << "() {\n"
+       << "  byte mt, ms, mq, mp, mk, mat, w, k, j, verdict; bool env_ok;\n"
+       << "  do\n";
+    // Receiving: from each other party's channel, with the in-order filter of the engine.
+    for (int s = 0; s < kParties; ++s) {
+      if (s == me) continue;
+      const std::string c = std::to_string(s * 3 + me);
+      o_ << "  :: atomic { nempty(ch[" << c << "]) -> ch[" << c << "]?mt,mq,mp,mk,mat; ms = " << s << ";\n"
+         << "       if :: mk > acked[" << me * 3 + s << "] && mk <= seq_out[" << m << "] -> acked[" << me * 3 + s
+         << "] = mk :: else fi;\n"
+         << "       if\n"
+         << "       :: mq <= rx[" << me * 3 + s << "] -> skip /* duplicate */\n"
+         << "       :: mq > rx[" << me * 3 + s << "] + 1 -> skip /* early: dropped (the engine buffers it; a resend brings it) */\n"
+         << "       :: mq == rx[" << me * 3 + s << "] + 1 -> rx[" << me * 3 + s << "] = mq; dispatch_" << pName(p)
+         << "()\n"
+         << "       fi }\n";
+      o_ << "  :: atomic { reord < MAX_REORDER && len(ch[" << c << "]) > 1 -> reord++; ch[" << c
+         << "]?mt,mq,mp,mk,mat; ch[" << c << "]!mt,mq,mp,mk,mat } /* reorder */\n";
+    }
+    // Every other trigger: one option per (from, trigger) of the table.
+    for (Trigger t : triggersOf(p)) {
+      const TriggerKind kind = kindOf(t);
+      if (kind == TriggerKind::kMessage || kind == TriggerKind::kAttemptEnded) continue;
+      if (kind == TriggerKind::kOperator && p != Party::kSv) continue;  // arrives as OperatorCommand
+      for (State from : fromStates(p, t)) {
+        std::string enable = "st[" + m + "] == " + sName(from);
+        std::string consume;
+        switch (kind) {
+          case TriggerKind::kStart: enable += " && starts < MAX_STARTS"; consume = "starts++; "; break;
+          case TriggerKind::kCancel: enable += " && cancels < MAX_CANCELS"; consume = "cancels++; "; break;
+          case TriggerKind::kOperator: enable += " && ops < MAX_OPERATOR"; consume = "ops++; "; break;
+          case TriggerKind::kTimeout: enable += " && tmr[" + m + "]"; consume = "tmr[" + m + "] = false; "; break;
+          case TriggerKind::kLinkLost:
+            enable += " && lls < MAX_LINK_LOST";
+            consume = "lls++; linklost[" + m + "] = true; ";
+            break;
+          default: break;
+        }
+        o_ << "  :: atomic { " << enable << " -> " << consume << "mt = " << mName(MsgType::kNone)
+           << "; ms = " << m << "; mq = 0; mp = 0; mat = attempt[" << m << "];\n";
+        const auto rs = rowsOf(p, from, t);
+        choices(rs, "       ");
+        bool stop = false;
+        chain(rs, 0, "       ", stop);
+        o_ << "     }\n";
+      }
+    }
+    o_ << "  :: timeout -> break /* nothing anywhere can move */\n"
+       << "  od;\n"
+       << "  fin[" << m << "] = true;\n"
+       << "  assert(" << restingExpr("st[" + m + "]") << ") /* stopped only where it may rest */\n"
+       << "}\n\n";
+  }
+
+  void initAndProperties() {
+    o_ << "init {\n  atomic {\n"
+          "    if :: cfg_policy = F_REPORT :: cfg_policy = F_RESTART :: cfg_policy = F_LOITER fi;\n"
+          "    if :: cfg_linklost = L_LOITER :: cfg_linklost = L_AWAIT fi;\n"
+          "    appr[0] = 255; appr[1] = 255; appr[2] = 255; appr[3] = 255; appr[4] = 255;\n"
+          "    appr[5] = 255; appr[6] = 255; appr[7] = 255; appr[8] = 255;\n"
+          "    run P_DS(); run P_TAUV(); run P_SV()\n  }\n}\n\n";
+    o_ << "#define all_fin (fin[DS] && fin[TAUV] && fin[SV])\n"
+          "#define agreed (outcome[DS] == outcome[TAUV] && outcome[TAUV] == outcome[SV])\n";
+    o_ << "ltl terminates { <> all_fin }\n"
+          "ltl agreed_end { [] ((all_fin && lls == 0) -> agreed) }\n"
+          "ltl approach_needs_sv_approval { [] ((st[DS] == " << sName(State::kApproach) << " || st[TAUV] == "
+       << sName(State::kApproach) << ") -> sv_ok_ack) }\n"
+          "ltl docked_only_after_approach { [] ((st[DS] != " << sName(State::kDocked) << " || was_app[DS]) && (st[TAUV] != "
+       << sName(State::kDocked) << " || was_app[TAUV]) && (st[SV] != " << sName(State::kDocked) << " || was_app[SV])) }\n"
+          "ltl cancel_reaches_disengage { [] (cancelled -> <> (ds_backed || !ds_active_at_cancel)) }\n";
+  }
+};
+
+}  // namespace
+
+const std::vector<Property>& properties() {
+  static const std::vector<Property> kProps = {
+      {"no_deadlock", "safety",
+       "no invalid end state, and when nothing anywhere can move every party rests (idle, done, loiter, "
+       "await_operator); no channel overflows, no party outgrows its send log"},
+      {"terminates", "ltl_liveness", "<> all parties stopped: no unbounded wait, under weak fairness"},
+      {"agreed_end", "ltl_safety", "when all have stopped and the link was never lost, all record the same outcome"},
+      {"approach_needs_sv_approval", "ltl_safety",
+       "the DS or the TAUV is in approach only after the SV approved the TrajectoryAck of this attempt"},
+      {"docked_only_after_approach", "ltl_safety", "a party is docked only after passing through approach"},
+      {"cancel_reaches_disengage", "ltl_liveness",
+       "after a cancel, the DS (if it was in an attempt) eventually enters disengaging"},
+  };
+  return kProps;
+}
+
+const std::vector<Defect>& defects() {
+  static const std::vector<Defect> kDefects = {
+      {"approach_without_sv_approval", "approach_needs_sv_approval",
+       "DS trajectory_sent --rx_trajectory_ack--> approach without the SV-approval gate"},
+      {"cancel_skips_disengage", "cancel_reaches_disengage",
+       "DS approach --rx_cancel--> aborted instead of disengaging"},
+      {"docked_without_approach", "docked_only_after_approach",
+       "DS latches from trajectory_sent instead of approach"},
+      {"no_retry_limit", "no_deadlock", "DS trajectory_sent has no row for a timeout with the retries exhausted"},
+      {"endless_request", "terminates",
+       "TAUV request_sent, retries exhausted: sends the request again and restarts its timer"},
+      {"release_outcome_mismatch", "agreed_end", "TAUV releasing --rx_disengaged[peer_done]--> aborted"},
+  };
+  return kDefects;
+}
+
+bool tableRows(const std::string& defect, std::vector<Transition>& rows, std::string& error) {
+  rows.assign(std::begin(protocol::kTransitions), std::end(protocol::kTransitions));
+  if (defect.empty()) return true;
+  auto find = [&](Party p, State from, Trigger t, Guard g) -> Transition* {
+    for (Transition& r : rows)
+      if (r.party == p && r.from == from && r.trigger == t && r.guard == g) return &r;
+    return nullptr;
+  };
+  Transition* r = nullptr;
+  if (defect == "approach_without_sv_approval") {
+    r = find(Party::kDs, State::kTrajectorySent, Trigger::kRxTrajectoryAck, Guard::kNone);
+    if (r) r->gate = Gate::kNone;
+  } else if (defect == "cancel_skips_disengage") {
+    r = find(Party::kDs, State::kApproach, Trigger::kRxCancel, Guard::kNone);
+    if (r) {
+      r->to = State::kAborted;
+      r->timer = TimerOp::kStop;
+    }
+  } else if (defect == "docked_without_approach") {
+    r = find(Party::kDs, State::kApproach, Trigger::kCmdLatched, Guard::kNone);
+    if (r) r->from = State::kTrajectorySent;
+  } else if (defect == "no_retry_limit") {
+    r = find(Party::kDs, State::kTrajectorySent, Trigger::kTimeout, Guard::kRetriesExhausted);
+    if (r) rows.erase(rows.begin() + (r - rows.data()));
+  } else if (defect == "endless_request") {
+    r = find(Party::kTauv, State::kRequestSent, Trigger::kTimeout, Guard::kRetriesExhausted);
+    if (r) {
+      r->to = State::kRequestSent;
+      r->send = MsgType::kDockingRequest;
+      r->dest = Dest::kOthers;
+      r->timer = TimerOp::kReply;
+    }
+  } else if (defect == "release_outcome_mismatch") {
+    r = find(Party::kTauv, State::kReleasing, Trigger::kRxDisengaged, Guard::kPeerDone);
+    if (r) r->to = State::kAborted;
+  } else {
+    error = "unknown defect '" + defect + "'";
+    rows.clear();
+    return false;
+  }
+  if (r == nullptr) {
+    error = "defect '" + defect + "': the row it changes is not in the table any more";
+    rows.clear();
+    return false;
+  }
+  return true;
+}
+
+bool writeModel(const std::vector<Transition>& rows, const ModelBounds& bounds, const std::string& defect,
+                std::string& model, std::string& error) {
+  Writer w(rows, bounds);
+  return w.write(defect, model, error);
+}
+
+}  // namespace mobidock::protocol_model

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file Writes the Promela model of the docking protocol (docs/protocol_model.md) from the
+/// transition table, include/mobidock/protocol/transition_table.hpp: one proctype per party
+/// whose options are the table's rows, over per-pair channels that lose, duplicate and
+/// reorder messages within stated bounds, with the properties as LTL formulas and assertions.
+/// A tool, not real-time code: it allocates freely.
+
+#include "mobidock/protocol/transition_table.hpp"
+
+#include <string>
+#include <vector>
+
+namespace mobidock::protocol_model {
+
+using protocol::Transition;
+
+/// Bounds of the model's environment; each keeps the state space finite.
+struct ModelBounds {
+  int max_loss = 1;       ///< messages the channels lose in a whole run
+  int max_dup = 1;        ///< messages the channels duplicate in a whole run
+  int max_reorder = 1;    ///< messages the channels move behind a later one in a whole run
+  int max_retries = 2;    ///< the machines' max_retries (retries per wait)
+  int max_restarts = 1;   ///< the machines' max_restarts (auto-restart policy)
+  int max_starts = 1;     ///< times the TAUV's executive asks for recovery (kCmdStart)
+  int max_cancels = 1;    ///< local cancels (kCmdCancel), any party, any state
+  int max_link_lost = 1;  ///< link-lost events (kLinkLost), any party, any state
+  int max_operator = 2;   ///< operator commands at the SV (kOp*)
+  int channel_capacity = 6;  ///< messages one channel holds (a full channel is an assertion failure)
+  int max_log = 12;          ///< sequenced messages one party sends in a run (more: assertion failure)
+};
+
+/// One property check: its name (the ltl block's, or "no_deadlock") and how pan runs it:
+/// "safety" (assertions and invalid end states, no never claim), "ltl_safety" or
+/// "ltl_liveness" (acceptance cycles under weak fairness).
+struct Property {
+  std::string name;
+  std::string kind;
+  std::string meaning;
+};
+
+/// A defect the generator can plant in a copy of the table, and the property that must then fail.
+struct Defect {
+  std::string name;
+  std::string property;
+  std::string meaning;
+};
+
+const std::vector<Property>& properties();
+const std::vector<Defect>& defects();
+
+/// The rows the model is built from: kTransitions, with the named defect planted (empty: none).
+/// Returns false (and leaves rows empty) for an unknown defect name or one whose row is missing.
+bool tableRows(const std::string& defect, std::vector<Transition>& rows, std::string& error);
+
+/// The Promela model of `rows`. Returns false with `error` set when a row cannot be expressed.
+bool writeModel(const std::vector<Transition>& rows, const ModelBounds& bounds, const std::string& defect,
+                std::string& model, std::string& error);
+
+}  // namespace mobidock::protocol_model
