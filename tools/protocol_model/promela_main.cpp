@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // mobidock_promela: prints the Promela model of the docking protocol, generated from the
 // transition table (docs/protocol_model.md).
-//   mobidock_promela [--defect NAME] [--out FILE]   the model (with a planted defect)
+//   mobidock_promela [--defect NAME] [--bound NAME=N]... [--out FILE]
+//                                                   the model (with a planted defect, other bounds)
 //   mobidock_promela --list-properties              "name kind" per line
 //   mobidock_promela --list-defects                 "defect property" per line
 #include "promela_model.hpp"
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   using namespace mobidock::protocol_model;
   std::string defect;
   std::string out;
+  ModelBounds bounds;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--list-properties") {
@@ -25,11 +27,18 @@ int main(int argc, char** argv) {
       for (const Defect& d : defects()) std::cout << d.name << ' ' << d.property << '\n';
       return 0;
     }
+    if (a == "--bound" && i + 1 < argc) {
+      if (!setBound(bounds, argv[++i])) {
+        std::cerr << "mobidock_promela: --bound wants NAME=INTEGER with NAME one of " << boundNames() << '\n';
+        return 2;
+      }
+      continue;
+    }
     if ((a == "--defect" || a == "--out") && i + 1 < argc) {
       (a == "--defect" ? defect : out) = argv[++i];
       continue;
     }
-    std::cerr << "usage: mobidock_promela [--defect NAME] [--out FILE] | --list-properties | --list-defects\n"
+    std::cerr << "usage: mobidock_promela [--defect NAME] [--bound NAME=N]... [--out FILE] | --list-properties | --list-defects\n"
                  "unknown argument: "
               << a << '\n';
     return 2;
@@ -41,7 +50,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::string model;
-  if (!writeModel(rows, ModelBounds{}, defect, model, error)) {
+  if (!writeModel(rows, bounds, defect, model, error)) {
     std::cerr << "mobidock_promela: the table cannot be modelled: " << error << '\n';
     return 1;
   }

@@ -145,6 +145,8 @@ std::string guardExpr(Guard g, int me) {
     case Guard::kLinkLostLoiter: return "(linklost[" + m + "] && cfg_linklost == L_LOITER)";
     case Guard::kLinkLostAwait: return "(linklost[" + m + "] && cfg_linklost == L_AWAIT)";
     case Guard::kPeerDone: return "(mt == " + mName(MsgType::kDisengaged) + " && mp == 1)";
+    case Guard::kEndedAborted:
+      return "(mt != " + mName(MsgType::kNone) + " && mat == attempt[" + m + "] && outcome[" + m + "] == O_ABORTED)";
     case Guard::kNewerAttempt: return "(mt != " + mName(MsgType::kNone) + " && mat > attempt[" + m + "])";
     case Guard::kCount: break;
   }
@@ -280,44 +282,48 @@ class Writer {
   }
 
   void channelInlines() {
-    o_ << "/* One copy onto channel c: lost, delivered, or delivered twice, within the budgets. */\n"
-          "inline xmit(c, t, q, p, k, at) {\n"
-          "  assert(nfull(ch[c]));\n"
-          "  if\n"
-          "  :: ch[c]!t,q,p,k,at\n"
-          "  :: lost < MAX_LOSS -> lost++\n"
-          "  :: dups < MAX_DUP && len(ch[c]) + 2 <= CAP -> dups++; ch[c]!t,q,p,k,at; ch[c]!t,q,p,k,at\n"
-          "  fi\n"
+    // Inline parameters are substituted as text: their names must not occur in the arguments.
+    o_ << "/* One copy onto channel xc; the receiving side loses or duplicates it (P_* receive). */\n"
+          "inline xmit(xc, xt, xq, xp, xk, xa) {\n"
+          "  assert(nfull(ch[xc]));\n"
+          "  ch[xc]!xt,xq,xp,xk,xa\n"
           "}\n"
-          "/* A sequenced message from me to both others (Dest kOthers), kept for resends. */\n"
-          "inline send_all(me, t, p) {\n"
-          "  assert(seq_out[me] < MAXLOG);\n"
-          "  seq_out[me]++;\n"
-          "  log_t[me*MAXLOG + seq_out[me] - 1] = t; log_p[me*MAXLOG + seq_out[me] - 1] = p;\n"
-          "  log_a[me*MAXLOG + seq_out[me] - 1] = attempt[me];\n"
+          "/* A sequenced message from sa_me to both others (Dest kOthers), kept for resends. */\n"
+          "inline send_all(sa_me, sa_t, sa_p) {\n"
+          "  assert(seq_out[sa_me] < MAXLOG);\n"
+          "  seq_out[sa_me]++;\n"
+          "  log_t[sa_me*MAXLOG + seq_out[sa_me] - 1] = sa_t; log_p[sa_me*MAXLOG + seq_out[sa_me] - 1] = sa_p;\n"
+          "  log_a[sa_me*MAXLOG + seq_out[sa_me] - 1] = attempt[sa_me];\n"
           "  k = 0;\n"
           "  do\n"
-          "  :: k == me -> k++\n"
-          "  :: k < 3 && k != me -> xmit(me*3+k, t, seq_out[me], p, rx[me*3+k], attempt[me]); k++\n"
+          "  :: k == sa_me -> k++\n"
+          "  :: k < 3 && k != sa_me -> xmit(sa_me*3+k, sa_t, seq_out[sa_me], sa_p, rx[sa_me*3+k], attempt[sa_me]); k++\n"
           "  :: k >= 3 -> break\n"
           "  od\n"
           "}\n"
           "/* Effect kResend: every message the other has not acknowledged, oldest first. */\n"
-          "inline resend_all(me) {\n"
+          "inline resend_all(ra_me) {\n"
           "  k = 0;\n"
           "  do\n"
-          "  :: k == me -> k++\n"
-          "  :: k < 3 && k != me ->\n"
-          "     j = acked[me*3+k] + 1;\n"
+          "  :: k == ra_me -> k++\n"
+          "  :: k < 3 && k != ra_me ->\n"
+          "     j = acked[ra_me*3+k] + 1;\n"
           "     do\n"
-          "     :: j <= seq_out[me] ->\n"
-          "        xmit(me*3+k, log_t[me*MAXLOG+j-1], j, log_p[me*MAXLOG+j-1], rx[me*3+k], log_a[me*MAXLOG+j-1]); j++\n"
+          "     :: j <= seq_out[ra_me] ->\n"
+          "        xmit(ra_me*3+k, log_t[ra_me*MAXLOG+j-1], j, log_p[ra_me*MAXLOG+j-1], rx[ra_me*3+k], log_a[ra_me*MAXLOG+j-1]); j++\n"
           "     :: else -> break\n"
           "     od;\n"
           "     k++\n"
           "  :: k >= 3 -> break\n"
           "  od\n"
-          "}\n\n";
+          "}\n"
+          "/* Scratch values are cleared after each step so they do not split states; a message\n"
+          "   waiting for dispatch (pend_rx) keeps its fields. */\n"
+          "/* Stale fields of a cleared slot would split states: clear them with the flag. */\n"
+          "#define clear_gh(i) gh[i] = false; gh_t[i] = 0; gh_q[i] = 0; gh_p[i] = 0; gh_a[i] = 0\n"
+          "#define clear_svh() svh = false; svh_t = 0; svh_s = 0; svh_q = 0; svh_p = 0; svh_a = 0\n"
+          "#define scrub() k = 0; j = 0; w = 0; verdict = 0; env_ok = false; mk = 0; \\\n"
+          "  if :: !pend_rx -> mt = 0; ms = 0; mq = 0; mp = 0; mat = 0 :: else fi\n\n";
   }
 
   std::vector<const Transition*> rowsOf(Party p, State from, Trigger t) const {
@@ -377,23 +383,25 @@ class Writer {
     }
     switch (r.timer) {
       case TimerOp::kKeep: break;
-      case TimerOp::kStop: o_ << ind << "tmr[" << m << "] = false;\n"; break;
+      case TimerOp::kStop: o_ << ind << "tmr[" << m << "] = false; retries[" << m << "] = 0;\n"; break;
       default: o_ << ind << "tmr[" << m << "] = true; retries[" << m << "] = 0;\n"; break;
     }
-    if (r.effect == Effect::kResend) o_ << ind << "retries[" << m << "]++; resend_all(" << m << ");\n";
+    // A retry restarts the wait's timer and keeps the count (the engine's kResend).
+    if (r.effect == Effect::kResend)
+      o_ << ind << "retries[" << m << "]++; resend_all(" << m << "); tmr[" << m << "] = true;\n";
     if (r.effect == Effect::kHold)
       o_ << ind << "svh = true; svh_t = mt; svh_s = ms; svh_q = mq; svh_p = mp; svh_a = mat;\n";
     o_ << ind << "st[" << m << "] = " << sName(r.to) << ";\n";
     if (r.to != r.from) {
-      o_ << ind << "gh[" << me * 3 << "] = false; gh[" << me * 3 + 1 << "] = false; gh[" << me * 3 + 2
-         << "] = false;\n";
-      if (r.party == Party::kSv && r.effect != Effect::kHold) o_ << ind << "svh = false;\n";
+      o_ << ind << "clear_gh(" << me * 3 << "); clear_gh(" << me * 3 + 1 << "); clear_gh(" << me * 3 + 2 << ");\n";
+      if (r.party == Party::kSv && r.effect != Effect::kHold) o_ << ind << "clear_svh();\n";
     }
     const Outcome oc = protocol::outcomeOf(r.to);
     if (oc != Outcome::kNone) o_ << ind << "outcome[" << m << "] = O_" << upper(protocol::toString(oc)) << ";\n";
     if (r.to == State::kLoiter || r.to == State::kAwaitOperator)
       o_ << ind << "if :: linklost[" << m << "] && outcome[" << m << "] == O_NONE -> outcome[" << m
          << "] = O_ABORTED :: else fi;\n";
+    if (!protocol::isResting(r.from) && protocol::isResting(r.to)) o_ << ind << "ack_due = true;\n";
     if (r.to == State::kApproach) o_ << ind << "was_app[" << m << "] = true;\n";
     if (protocol::isResting(r.to) || r.to == State::kRejected || r.to == State::kAborted)
       o_ << ind << "was_app[" << m << "] = false;\n";
@@ -401,12 +409,13 @@ class Writer {
     if (r.effect == Effect::kDecideHeldApprove || r.effect == Effect::kDecideHeldDeny ||
         r.effect == Effect::kDecideHeldTimeout) {
       const char* f = r.effect == Effect::kDecideHeldApprove ? "FORCE_APPROVE" : "FORCE_DENY";
-      o_ << ind << "if\n" << ind << ":: svh -> svh = false; mt = svh_t; ms = svh_s; mq = svh_q; mp = svh_p; mat = svh_a;\n"
-         << ind << "   forced = " << f << "; dispatch_" << pName(r.party) << "(); forced = FORCE_NONE\n"
+      o_ << ind << "if\n" << ind << ":: svh -> mt = svh_t; ms = svh_s; mq = svh_q; mp = svh_p; mat = svh_a; clear_svh();\n"
+         << ind << "   forced = " << f << "; pend_rx = true /* dispatched again, the verdict forced */\n"
          << ind << ":: else\n" << ind << "fi;\n";
     }
-    if (r.to == State::kRejected || r.to == State::kAborted)
-      o_ << ind << fireName(r.party, Trigger::kAttemptEnded) << "();\n";
+    // The engine fires kAttemptEnded at once; here the party's next step does, and nothing
+    // else of that party can run before it (pend_end).
+    if (r.to == State::kRejected || r.to == State::kAborted) o_ << ind << "pend_end = true;\n";
   }
 
   /// The rows of one (party, from, trigger) in table order: the first whose guard holds fires;
@@ -466,7 +475,6 @@ class Writer {
   void partyInlines(Party p) {
     const auto trig = triggersOf(p);
     o_ << "/* ==================== " << pName(p) << " ==================== */\n";
-    // Attempt end first: every other row may enter it.
     if (trig.count(Trigger::kAttemptEnded)) {
       fireInline(p, Trigger::kAttemptEnded);
     } else {
@@ -478,7 +486,17 @@ class Writer {
     if (p != Party::kSv)
       for (Trigger t : trig)
         if (kindOf(t) == TriggerKind::kOperator || t == Trigger::kCmdCancel) fireInline(p, t);
-    // dispatch_<P>(): a message delivered in order (mt, ms, mq, mp, mat), the engine's dispatch().
+    // dispatch_rx_<P>(): the rows of the message in (mt, ms, mq, mp, mat).
+    o_ << "inline dispatch_rx_" << pName(p) << "() {\n  if\n";
+    for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i) {
+      const auto t = static_cast<MsgType>(i);
+      for (Trigger tr : trig)
+        if (kindOf(tr) == TriggerKind::kMessage && rxType(tr) == t)
+          o_ << "  :: mt == " << mName(t) << " -> " << fireName(p, tr) << "()\n";
+    }
+    o_ << "  :: else -> skip /* no row takes this message */\n  fi\n}\n";
+    // dispatch_<P>(): a message delivered in order, the engine's dispatch(). Approvals and
+    // operator commands are handled here; a row-triggering message is left in pend_rx.
     const int me = pIdx(p);
     o_ << "inline dispatch_" << pName(p) << "() {\n  if\n  :: mat < attempt[" << me << "] -> skip /* stale attempt */\n";
     if (p != Party::kSv) {
@@ -489,9 +507,9 @@ class Writer {
          << "        appr[" << me << "*3+w] = mp % 16;\n"
          << "        if\n"
          << "        :: gh[" << me << "*3+w] && gh_q[" << me << "*3+w] == mp % 16 ->\n"
-         << "           gh[" << me << "*3+w] = false; mt = gh_t[" << me << "*3+w]; ms = w; mq = gh_q[" << me
-         << "*3+w]; mp = gh_p[" << me << "*3+w]; mat = gh_a[" << me << "*3+w];\n"
-         << "           dispatch_rx_" << pName(p) << "()\n"
+         << "           mt = gh_t[" << me << "*3+w]; ms = w; mq = gh_q[" << me
+         << "*3+w]; mp = gh_p[" << me << "*3+w]; mat = gh_a[" << me << "*3+w]; clear_gh(" << me << "*3+w);\n"
+         << "           pend_rx = true\n"
          << "        :: else\n"
          << "        fi\n"
          << "     :: else\n"
@@ -509,54 +527,71 @@ class Writer {
       o_ << "     :: else\n     fi\n";
     }
     o_ << "  :: mat >= attempt[" << me << "] && mt != " << mName(MsgType::kSvApproval) << " && mt != "
-       << mName(MsgType::kOperatorCommand) << " -> dispatch_rx_" << pName(p) << "()\n  :: else\n  fi\n}\n";
-    // dispatch_rx_<P>() has to come before dispatch_<P>(): emit it into a separate buffer.
-    std::ostringstream rx;
-    rx << "inline dispatch_rx_" << pName(p) << "() {\n  if\n";
-    for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i) {
-      const auto t = static_cast<MsgType>(i);
-      for (Trigger tr : trig)
-        if (kindOf(tr) == TriggerKind::kMessage && rxType(tr) == t)
-          rx << "  :: mt == " << mName(t) << " -> " << fireName(p, tr) << "()\n";
-    }
-    rx << "  :: else -> skip /* no row takes this message */\n  fi\n}\n";
-    std::string text = o_.str();
-    const std::string marker = "inline dispatch_" + pName(p) + "() {";
-    const auto at = text.rfind(marker);
-    text.insert(at, rx.str());
-    o_.str(text);
-    o_.seekp(0, std::ios_base::end);
+       << mName(MsgType::kOperatorCommand) << " -> pend_rx = true\n  :: else\n  fi\n}\n";
   }
 
   void proctype(Party p) {
     const int me = pIdx(p);
     const std::string m = std::to_string(me);
+    const std::string idle = "!pend_rx && !pend_end";
     o_ << "proctype P_" << pName(p) << "() {\n"
-       << "  byte mt, ms, mq, mp, mk, mat, w, k, j, verdict; bool env_ok;\n"
+       << "  byte mt, ms, mq, mp, mk, mat, w, k, j, verdict; bool env_ok, pend_rx, pend_end, ack_due;\n"
        << "  do\n";
-    // Receiving: from each other party's channel, with the in-order filter of the engine.
-    for (int s = 0; s < kParties; ++s) {
-      if (s == me) continue;
-      const std::string c = std::to_string(s * 3 + me);
-      o_ << "  :: atomic { nempty(ch[" << c << "]) -> ch[" << c << "]?mt,mq,mp,mk,mat; ms = " << s << ";\n"
-         << "       if :: mk > acked[" << me * 3 + s << "] && mk <= seq_out[" << m << "] -> acked[" << me * 3 + s
-         << "] = mk :: else fi;\n"
-         << "       if\n"
-         << "       :: mq <= rx[" << me * 3 + s << "] -> skip /* duplicate */\n"
-         << "       :: mq > rx[" << me * 3 + s << "] + 1 -> skip /* early: dropped (the engine buffers it; a resend brings it) */\n"
-         << "       :: mq == rx[" << me * 3 + s << "] + 1 -> rx[" << me * 3 + s << "] = mq; dispatch_" << pName(p)
-         << "()\n"
-         << "       fi }\n";
+    // Receiving from either other party's channel: the channel may lose the head message or
+    // deliver it and keep a copy (a duplicate), within the budgets; then the engine's
+    // acknowledgement processing and in-order filter.
+    std::vector<int> from;
+    for (int s = 0; s < kParties; ++s)
+      if (s != me) from.push_back(s);
+    const std::string a = std::to_string(from[0] * 3 + me), b = std::to_string(from[1] * 3 + me);
+    // A party's own actions (timer expiry, local and operator events, heartbeats) are taken
+    // only when its incoming channels are empty. They commute with the others' sends into
+    // those channels (a send reads nothing of the receiver), so every order of events is
+    // still represented: a message waiting in the channel could equally be sent just after.
+    const std::string quiet_in = idle + " && empty(ch[" + a + "]) && empty(ch[" + b + "])";
+    o_ << "  :: atomic { " << idle << " && (nempty(ch[" << a << "]) || nempty(ch[" << b << "])) ->\n"
+       << "       if\n"
+       << "       :: ch[" << a << "]?mt,mq,mp,mk,mat -> ms = " << from[0] << "\n"
+       << "       :: ch[" << b << "]?mt,mq,mp,mk,mat -> ms = " << from[1] << "\n"
+       << "       :: dups < MAX_DUP && nempty(ch[" << a << "]) -> dups++; ch[" << a << "]?<mt,mq,mp,mk,mat>; ms = "
+       << from[0] << "\n"
+       << "       :: dups < MAX_DUP && nempty(ch[" << b << "]) -> dups++; ch[" << b << "]?<mt,mq,mp,mk,mat>; ms = "
+       << from[1] << "\n"
+       << "       fi;\n"
+       << "       if\n"
+       << "       :: lost < MAX_LOSS -> lost++ /* lost */\n"
+       << "       :: true ->\n"
+       << "          if :: mk > acked[" << me << "*3+ms] && mk <= seq_out[" << m << "] -> acked[" << me
+       << "*3+ms] = mk :: else fi;\n"
+       << "          if\n"
+       << "          :: mt == " << mName(MsgType::kHeartbeat) << " -> skip /* acknowledgements only */\n"
+       << "          :: mt != " << mName(MsgType::kHeartbeat) << " && mq <= rx[" << me
+       << "*3+ms] -> ack_due = true /* duplicate: our acknowledgement went missing */\n"
+       << "          :: mt != " << mName(MsgType::kHeartbeat) << " && mq > rx[" << me
+       << "*3+ms] + 1 -> skip /* early: dropped (the engine buffers it; a resend brings it) */\n"
+       << "          :: mt != " << mName(MsgType::kHeartbeat) << " && mq == rx[" << me << "*3+ms] + 1 -> rx[" << me
+       << "*3+ms] = mq; dispatch_" << pName(p) << "()\n"
+       << "          fi\n"
+       << "       fi; scrub() }\n";
+    for (const std::string& c : {a, b})
       o_ << "  :: atomic { reord < MAX_REORDER && len(ch[" << c << "]) > 1 -> reord++; ch[" << c
-         << "]?mt,mq,mp,mk,mat; ch[" << c << "]!mt,mq,mp,mk,mat } /* reorder */\n";
-    }
+         << "]?mt,mq,mp,mk,mat; ch[" << c << "]!mt,mq,mp,mk,mat; scrub() } /* reorder */\n";
+    // The engine's acknowledgement heartbeat (ack_due): after a duplicate, and on coming to rest.
+    o_ << "  :: atomic { " << quiet_in << " && ack_due -> ack_due = false;\n"
+       << "       xmit(" << me * 3 + from[0] << ", " << mName(MsgType::kHeartbeat) << ", 0, 0, rx[" << me * 3 + from[0]
+       << "], attempt[" << m << "]);\n"
+       << "       xmit(" << me * 3 + from[1] << ", " << mName(MsgType::kHeartbeat) << ", 0, 0, rx[" << me * 3 + from[1]
+       << "], attempt[" << m << "]); scrub() }\n";
+    o_ << "  :: atomic { pend_rx -> pend_rx = false; dispatch_rx_" << pName(p) << "(); forced = FORCE_NONE; scrub() }\n"
+       << "  :: atomic { pend_end && !pend_rx -> pend_end = false; " << fireName(p, Trigger::kAttemptEnded)
+       << "(); scrub() }\n";
     // Every other trigger: one option per (from, trigger) of the table.
     for (Trigger t : triggersOf(p)) {
       const TriggerKind kind = kindOf(t);
       if (kind == TriggerKind::kMessage || kind == TriggerKind::kAttemptEnded) continue;
       if (kind == TriggerKind::kOperator && p != Party::kSv) continue;  // arrives as OperatorCommand
-      for (State from : fromStates(p, t)) {
-        std::string enable = "st[" + m + "] == " + sName(from);
+      for (State st : fromStates(p, t)) {
+        std::string enable = quiet_in + " && st[" + m + "] == " + sName(st);
         std::string consume;
         switch (kind) {
           case TriggerKind::kStart: enable += " && starts < MAX_STARTS"; consume = "starts++; "; break;
@@ -571,11 +606,11 @@ class Writer {
         }
         o_ << "  :: atomic { " << enable << " -> " << consume << "mt = " << mName(MsgType::kNone)
            << "; ms = " << m << "; mq = 0; mp = 0; mat = attempt[" << m << "];\n";
-        const auto rs = rowsOf(p, from, t);
+        const auto rs = rowsOf(p, st, t);
         choices(rs, "       ");
         bool stop = false;
         chain(rs, 0, "       ", stop);
-        o_ << "     }\n";
+        o_ << "       ; scrub()\n     }\n";
       }
     }
     o_ << "  :: timeout -> break /* nothing anywhere can move */\n"
@@ -605,6 +640,39 @@ class Writer {
 };
 
 }  // namespace
+
+namespace {
+std::vector<std::pair<const char*, int ModelBounds::*>> boundFields() {
+  return {{"max_loss", &ModelBounds::max_loss},         {"max_dup", &ModelBounds::max_dup},
+          {"max_reorder", &ModelBounds::max_reorder},   {"max_retries", &ModelBounds::max_retries},
+          {"max_restarts", &ModelBounds::max_restarts}, {"max_starts", &ModelBounds::max_starts},
+          {"max_cancels", &ModelBounds::max_cancels},   {"max_link_lost", &ModelBounds::max_link_lost},
+          {"max_operator", &ModelBounds::max_operator}, {"channel_capacity", &ModelBounds::channel_capacity},
+          {"max_log", &ModelBounds::max_log}};
+}
+}  // namespace
+
+bool setBound(ModelBounds& b, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string name = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  if (value.empty() || value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos) return false;
+  const int v = std::stoi(value);
+  if (v > 100) return false;
+  for (const auto& f : boundFields())
+    if (name == f.first) {
+      b.*(f.second) = v;
+      return true;
+    }
+  return false;
+}
+
+std::string boundNames() {
+  std::string out;
+  for (const auto& f : boundFields()) out += (out.empty() ? "" : ", ") + std::string(f.first);
+  return out;
+}
 
 const std::vector<Property>& properties() {
   static const std::vector<Property> kProps = {

@@ -31,6 +31,11 @@ struct ModelBounds {
   int max_log = 12;          ///< sequenced messages one party sends in a run (more: assertion failure)
 };
 
+/// Sets one bound from "name=value" (names as the fields); false for an unknown name or a
+/// value outside 0..100.
+bool setBound(ModelBounds& b, const std::string& assignment);
+std::string boundNames();
+
 /// One property check: its name (the ltl block's, or "no_deadlock") and how pan runs it:
 /// "safety" (assertions and invalid end states, no never claim), "ltl_safety" or
 /// "ltl_liveness" (acceptance cycles under weak fairness).
