@@ -350,6 +350,10 @@ bool Machine::guardHolds(Guard g, const Message* m) const noexcept {
              std::get<Disengaged>(m->body).outcome == Outcome::kDone;
     case Guard::kNewerAttempt: return m != nullptr && m->header.attempt > attempt_;
     case Guard::kEndedAborted: return m != nullptr && m->header.attempt == attempt_ && outcome_ == Outcome::kAborted;
+    case Guard::kOthersAtRest:
+      for (std::size_t p = 0; p < kPartyCount; ++p)
+        if (p != idx(party_) && peer_active_[p] && now_ - last_heard_s_[p] <= params_.link_lost_s) return false;
+      return true;
     case Guard::kCount: break;
   }
   return false;
@@ -541,7 +545,9 @@ void Machine::sendFor(const Transition& r, const Message* trig) noexcept {
       msg.body = OperatorCommand{a};
       break;
     }
-    case MsgType::kSvApproval: msg.body = SvApproval{trig != nullptr ? trig->type() : MsgType::kNone, params_.sv}; break;
+    case MsgType::kSvApproval:
+      msg.body = SvApproval{trig != nullptr ? trig->type() : MsgType::kNone, params_.sv};
+      break;
     case MsgType::kSvDenial: {
       Reason why = ctx;
       if (forced_ == Forced::kDeny) why = Reason::kOperator;
@@ -572,6 +578,7 @@ void Machine::retain(const Message& m) noexcept {
     ++counters_.retained_overflow;
   }
   retained_[retained_count_++] = Retained{m, {now_, now_, now_}};
+  rest_since_s_ = now_;  // a resting machine that sends (the SV's operator command) resends it as long
 }
 
 void Machine::push(const Message& m, std::uint8_t to_mask) noexcept {

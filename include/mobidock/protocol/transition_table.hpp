@@ -116,6 +116,7 @@ enum class Guard : std::uint8_t {
   kPeerDone,           ///< the Disengaged message says the attempt ended done (a release)
   kNewerAttempt,       ///< the message belongs to a newer attempt than the machine's (it joins it)
   kEndedAborted,       ///< the message belongs to the machine's attempt, which it ended as aborted
+  kOthersAtRest,       ///< SV: both others said (heartbeat) they are at rest, or were not heard for link_lost_s
   kCount
 };
 
@@ -136,7 +137,7 @@ enum class TimerOp : std::uint8_t {
 
 enum class Effect : std::uint8_t {
   kNone,
-  kResend,             ///< a retry: resend every unacknowledged message and a heartbeat, count it
+  kResend,             ///< a retry: count it, resend what is unacknowledged, send a heartbeat
   kNewAttempt,         ///< attempt += 1 before the message is built (the TAUV starts one)
   kHold,               ///< SV: keep the triggering message for the operator's decision
   kDecideHeldApprove,  ///< SV: dispatch the held message again, approved
@@ -196,7 +197,6 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kRequestSent,     kTimeout,         kOpen, kRetriesExhausted, kDisengaging,    kCancel,         kAll,   kReplyTimeout,          kDisengage, kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxTrajectory,    kSvOk, kTrajectoryOk,     kTrajectoryAcked, kTrajectoryAck, kAll,   kNone,                  kReply,     kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxTrajectory,    kSvOk, kTrajectoryBad,    kRejected,       kReject,         kAll,   kTrajectoryInfeasible,  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kAccepted,        kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxSvDenial,      kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kTimeout,         kOpen, kRetriesLeft,      kAccepted,       kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kTauv, kAccepted,        kTimeout,         kOpen, kRetriesExhausted, kDisengaging,    kCancel,         kAll,   kReplyTimeout,          kDisengage, kNone)
@@ -219,17 +219,13 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kTauv, kDisengaging,     kRxSvDenial,      kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kTauv, kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    // The DS's Disengaged can overtake the cancel it answers (it comes from another party):
-    // the DS is clear and says how the attempt ended, wherever this machine is.
-    MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // The DS's Disengaged can overtake the cancel it answers (the cancel came from the SV):
+    // the DS is clear, the attempt is over. (A Disengaged saying done follows the DS's own
+    // Disengage in sequence, so it is always met in kReleasing.)
     MOBIDOCK_ROW(kTauv, kRequestSent,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kAccepted,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kTrajectoryAcked, kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kTauv, kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- TAUV: cancel in every active state ----------------
     MOBIDOCK_ROW(kTauv, kRequestSent,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -393,12 +389,9 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kDisengaging,     kRxReject,        kOpen, kNone,             kRejected,       kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesLeft,      kDisengaging,    kNone,           kNoOne, kNone,                  kKeep,      kResend)
     MOBIDOCK_ROW(kSv,   kDisengaging,     kTimeout,         kOpen, kRetriesExhausted, kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    // As for the TAUV: the DS's Disengaged may overtake the cancel it answers.
-    MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
+    // As for the TAUV: the DS's Disengaged may overtake the TAUV's cancel it answers.
     MOBIDOCK_ROW(kSv,   kNegotiation,     kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kApproach,        kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kPeerDone,         kDone,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kDocked,          kRxDisengaged,    kOpen, kNone,             kAborted,        kNone,           kNoOne, kNone,                  kStop,      kNone)
     // ---------------- SV: cancel in every active state (its own, e.g. the tether, or the operator's) ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kCmdCancel,       kOpen, kNone,             kDisengaging,    kCancel,         kAll,   kNone,                  kDisengage, kNone)
@@ -409,11 +402,6 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kApproach,        kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kDocked,          kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     MOBIDOCK_ROW(kSv,   kReleasing,       kRxCancel,        kOpen, kNone,             kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    // A cancel of an attempt the SV has not joined yet (the request is held for the operator).
-    MOBIDOCK_ROW(kSv,   kIdle,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kDone,            kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kRxCancel,        kOpen, kNewerAttempt,     kDisengaging,    kNone,           kNoOne, kNone,                  kDisengage, kNone)
     // ---------------- SV: link lost ----------------
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostLoiter,   kLoiter,         kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kNegotiation,     kLinkLost,        kOpen, kLinkLostAwait,    kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
@@ -432,10 +420,10 @@ inline constexpr Transition kTransitions[] = {
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kRestartLeft,      kIdle,           kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kLoiterPolicy,     kLoiter,         kNone,           kNoOne, kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAborted,         kAttemptEnded,    kOpen, kNone,             kAwaitOperator,  kNone,           kNoOne, kNone,                  kOperator,  kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpRetry,         kOpen, kNone,             kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpLoiter,        kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpRetry,         kOpen, kOthersAtRest,     kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kAwaitOperator,   kOpLoiter,        kOpen, kOthersAtRest,     kLoiter,         kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
     MOBIDOCK_ROW(kSv,   kAwaitOperator,   kTimeout,         kOpen, kNone,             kLoiter,         kOperatorCommand, kAll,  kOperatorTimeout,       kStop,      kNone)
-    MOBIDOCK_ROW(kSv,   kLoiter,          kOpRetry,         kOpen, kNone,             kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
+    MOBIDOCK_ROW(kSv,   kLoiter,          kOpRetry,         kOpen, kOthersAtRest,     kIdle,           kOperatorCommand, kAll,  kNone,                  kStop,      kNone)
 
     // ---------------- all: a rejection that crossed a cancel wins ----------------
     // A Reject or SvDenial is sent only before its sender saw a cancel; every party gets it
@@ -544,7 +532,8 @@ inline constexpr const char* kGateNames[] = {"none", "sv_approval"};
 inline constexpr const char* kGuardNames[] = {
     "none",          "retries_left", "retries_exhausted", "modalities_ok", "modalities_bad", "trajectory_ok",
     "trajectory_bad", "policy_approve", "policy_deny",    "policy_ask",    "held",           "restart_left",
-    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted"};
+    "loiter_policy", "link_lost_loiter", "link_lost_await", "peer_done", "newer_attempt", "ended_aborted",
+    "others_at_rest"};
 inline constexpr const char* kDestNames[] = {"none", "others"};
 inline constexpr const char* kTimerOpNames[] = {"keep",     "stop",      "reply",    "plan",   "approach",
                                                 "docked",   "disengage", "operator", "restart"};
