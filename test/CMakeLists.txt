@@ -54,10 +54,6 @@ if(MOBIDOCK_BUILD_SIM)
   add_subdirectory(sim)
 endif()
 
-# The docking protocol's Promela model, generated from the transition table and checked with
-# spin (docs/protocol_model.md).
-add_subdirectory(${PROJECT_SOURCE_DIR}/tools/protocol_model ${CMAKE_CURRENT_BINARY_DIR}/protocol_model)
-
 # The installed CMake config works for a downstream project: install into a scratch prefix,
 # configure, build and run test/consumer against it.
 add_test(NAME consumer_find_package

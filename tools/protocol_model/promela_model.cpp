@@ -147,6 +147,11 @@ std::string guardExpr(Guard g, int me) {
     case Guard::kPeerDone: return "(mt == " + mName(MsgType::kDisengaged) + " && mp == 1)";
     case Guard::kEndedAborted:
       return "(mt != " + mName(MsgType::kNone) + " && mat == attempt[" + m + "] && outcome[" + m + "] == O_ABORTED)";
+    case Guard::kOthersAtRest:
+      // The engine knows it from heartbeats (or silence); the model reads the states directly,
+      // i.e. assumes that knowledge is current.
+      return "(" + restingExpr("st[" + std::to_string((me + 1) % 3) + "]") + " && " +
+             restingExpr("st[" + std::to_string((me + 2) % 3) + "]") + ")";
     case Guard::kNewerAttempt: return "(mt != " + mName(MsgType::kNone) + " && mat > attempt[" + m + "])";
     case Guard::kCount: break;
   }

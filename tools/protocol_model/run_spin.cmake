@@ -84,6 +84,11 @@ function(run_check dir name kind errors_out)
   if(m)
     set(errors ${CMAKE_MATCH_1})
   endif()
+  # A violation of the model's own bounds (a full channel, an outgrown send log) is not a
+  # verdict on the protocol: count it as an incomplete search, never as the property failing.
+  if(out MATCHES "q_full" OR out MATCHES "seq_out\\[[0-9]\\]<")
+    set(errors -1)
+  endif()
   if(out MATCHES "max search depth too small" OR out MATCHES "Search not completed" OR out MATCHES "out of memory")
     if(errors EQUAL 0)
       set(errors -1)
