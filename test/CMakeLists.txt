@@ -76,6 +76,9 @@ target_compile_options(mobidock_planning_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MO
 set_source_files_properties(planning/negotiation_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 gtest_discover_tests(mobidock_planning_tests DISCOVERY_TIMEOUT 60)
 
+# The protocol's Promela model, generated from the transition table (docs/protocol_model.md).
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/protocol_model ${CMAKE_CURRENT_BINARY_DIR}/protocol_model)
+
 if(MOBIDOCK_BUILD_SIM)
   add_subdirectory(sim)
 endif()

@@ -5,6 +5,8 @@
 #                 search (no "max search depth too small", no "Search not completed").
 #   MODE=defects  for each defect the generator can plant, the model with that defect: the check
 #                 named for it must report at least one error, so the checks can fail.
+#   MODE=parse    the model, clean and with each defect, is valid Promela (spin -a only; the
+#                 suite runs this one while the searches do not complete, docs/protocol_model.md).
 # Inputs: GENERATOR, SPIN, CC (paths; empty or *-NOTFOUND fails with a message), WORK_DIR, MODE,
 # DEPTH (pan's -m). Prints one line per check (states stored, depth, memory, time) and writes
 # them to WORK_DIR/results.txt.
@@ -164,6 +166,33 @@ elseif(MODE STREQUAL "defects")
   if(missed)
     message(FATAL_ERROR "protocol model: planted defects that spin did not report: ${missed}")
   endif()
+elseif(MODE STREQUAL "parse")
+  # The generated model, clean and with each planted defect, is valid Promela: spin -a parses
+  # it (and its ltl formulas) and writes the verifier's source. No search: that is verify.
+  generate(defects --list-defects)
+  string(REGEX REPLACE "\n$" "" defects "${defects}")
+  string(REPLACE "\n" ";" defects "${defects}")
+  set(variants clean)
+  foreach(d IN LISTS defects)
+    string(REPLACE " " ";" d "${d}")
+    list(GET d 0 defect)
+    list(APPEND variants ${defect})
+  endforeach()
+  foreach(v IN LISTS variants)
+    if(v STREQUAL "clean")
+      generate(model)
+    else()
+      generate(model --defect ${v})
+    endif()
+    file(MAKE_DIRECTORY "${WORK_DIR}/${v}")
+    file(WRITE "${WORK_DIR}/${v}/model.pml" "${model}")
+    execute_process(COMMAND "${SPIN}" -a model.pml WORKING_DIRECTORY "${WORK_DIR}/${v}" RESULT_VARIABLE rc
+      OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(rc OR NOT EXISTS "${WORK_DIR}/${v}/pan.c")
+      message(FATAL_ERROR "spin -a on the generated model (${v}) failed (${rc}):\n${out}${err}")
+    endif()
+    message(STATUS "${v}: spin -a parsed the generated model")
+  endforeach()
 else()
-  message(FATAL_ERROR "MODE must be verify or defects, not '${MODE}'")
+  message(FATAL_ERROR "MODE must be verify, defects or parse, not '${MODE}'")
 endif()
