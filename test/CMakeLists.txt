@@ -2,7 +2,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(mobidock_core_tests
+set(MOBIDOCK_CORE_TEST_SOURCES
   core/geo_test.cpp
   core/lifecycle_test.cpp
   core/yaml_params_test.cpp
@@ -20,11 +20,27 @@ add_executable(mobidock_core_tests
   core/consistency_power_test.cpp
   core/mutation_kills_test.cpp
 )
+add_executable(mobidock_core_tests ${MOBIDOCK_CORE_TEST_SOURCES})
 target_link_libraries(mobidock_core_tests PRIVATE mobidock::core mobidock::io GTest::gtest_main)
 target_compile_options(mobidock_core_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_core_tests PRIVATE MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 gtest_discover_tests(mobidock_core_tests DISCOVERY_TIMEOUT 60)
+
+# Mutation testing (tools/mutation/run_mutants.py, docs/testing.md): one executable per test
+# source, mut_core_<name>, so that a mutant rebuilds and runs only the suites whose objects
+# depend on the mutated file, the likeliest killer first. Not registered with ctest.
+option(MOBIDOCK_MUTATION_TARGETS "Also build one test executable per test source (mutation testing)" OFF)
+if(MOBIDOCK_MUTATION_TARGETS)
+  foreach(src IN LISTS MOBIDOCK_CORE_TEST_SOURCES)
+    get_filename_component(stem ${src} NAME_WE)
+    add_executable(mut_core_${stem} ${src})
+    target_link_libraries(mut_core_${stem} PRIVATE mobidock::core mobidock::io GTest::gtest_main)
+    target_compile_options(mut_core_${stem} PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+    target_compile_definitions(mut_core_${stem} PRIVATE MOBIDOCK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      MOBIDOCK_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  endforeach()
+endif()
 
 # Its own executable: it replaces malloc/free for the whole process to count C-level heap use.
 # Not under the sanitizers: AddressSanitizer replaces malloc itself, and memory from its

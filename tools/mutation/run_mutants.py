@@ -5,12 +5,20 @@
 Enumerates small semantic mutations of the core's guidance, estimation, control and comms
 sources (include/mobidock/{guidance,estimation,control,comms}/*.hpp and
 src/{guidance,estimation,control}/*.cpp), draws a seeded sample, and for each mutant: writes
-it, rebuilds the core test binary incrementally in a separate build tree and runs it; if it
-passes, rebuilds and runs the simulator's test binary (a mutant is killed at the first
-failing test, and the costly sim rebuild is skipped for a mutant the core suite kills);
-restores the source. Each outcome is
-appended to a TSV file as it happens, so an interrupted run keeps what it did and --resume
-continues it.
+it, rebuilds incrementally in a separate build tree, runs tests until one fails, and restores
+the source. Each outcome is appended to a TSV file as it happens, so an interrupted run keeps
+what it did and --resume continues it.
+
+Which tests run: in a build tree configured with -DMOBIDOCK_MUTATION_TARGETS=ON there is one
+executable per test source (mut_core_<name>, mut_sim_<name>). A mutant is tried only against
+the executables that the mutated file reaches (the compiler's depfiles say which objects
+include it; a file compiled into a library reaches every executable linking that library),
+the likeliest killer first: the test named after the mutated file, then those that killed
+mutants of the same file earlier in the run, then the core suites before the simulator's, and
+it stops at the first failure, so a killed mutant costs one small rebuild instead of two whole
+suites. An executable that the file does not reach cannot see the mutant and is skipped. Without
+those targets it falls back to the two suite binaries (mobidock_core_tests, then
+mobidock_sim_tests).
 
 Mutation operators (one change per mutant, on code only: comments, strings and preprocessor
 lines are left alone):
@@ -29,10 +37,11 @@ build ran past --build-timeout: the machine, not the mutant; not counted, rerun 
 (it runs every build and test at nice 10 itself: do not nice it again, or it runs at 19)
   tools/mutation/run_mutants.py --list            # print the whole mutant population
 
-Set up the build tree once (Release, its own directory):
+Set up the build tree once (Release, its own directory), and build it once unmutated (the
+depfiles come from that build; the run refuses to start if an executable fails unmutated):
   cmake -S . -B build-mut -DMOBIDOCK_WITH_ROS=OFF -DCMAKE_BUILD_TYPE=Release \\
-        -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
-  nice cmake --build build-mut -j2 --target mobidock_core_tests mobidock_sim_tests
+        -DMOBIDOCK_MUTATION_TARGETS=ON -DMOBIDOCK_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
+  nice cmake --build build-mut -j2
 It is a tool to run by hand, not part of CI (each mutant costs an incremental build).
 """
 import argparse
@@ -190,6 +199,69 @@ def first_failure(out):
     return ""
 
 
+def split_targets(build):
+    """{name: (binary, object dir)} of the build tree's mut_* executables (MOBIDOCK_MUTATION_TARGETS)."""
+    out = {}
+    for sub, prefix in (("test", "mut_core_"), (os.path.join("test", "sim"), "mut_sim_")):
+        cmf = os.path.join(build, sub, "CMakeFiles")
+        if not os.path.isdir(cmf):
+            continue
+        for d in sorted(os.listdir(cmf)):
+            if d.startswith(prefix) and d.endswith(".dir"):
+                out[d[:-4]] = (os.path.join(build, sub, d[:-4]), os.path.join(cmf, d))
+    return out
+
+
+def object_deps(objdir):
+    """Every file the objects of one target were compiled from, read from the compiler's
+    depfiles (*.o.d, paths relative to the directory the compiler ran in)."""
+    cwd = os.path.dirname(os.path.dirname(objdir))
+    deps = set()
+    for dp, _, files in os.walk(objdir):
+        for f in files:
+            if not f.endswith(".o.d"):
+                continue
+            with open(os.path.join(dp, f), errors="replace") as fh:
+                text = fh.read().replace("\\\n", " ")
+            for rule in text.split("\n"):
+                _, sep, rest = rule.partition(": ")
+                if sep:
+                    deps.update(os.path.realpath(os.path.join(cwd, tok)) for tok in rest.split())
+    return deps
+
+
+def library_deps(build):
+    """(files the core/io libraries depend on, files the simulator library or the trial do)."""
+    core, sim = set(), set()
+    for rel, into in ((os.path.join("CMakeFiles", "mobidock_core.dir"), core),
+                      (os.path.join("CMakeFiles", "mobidock_io.dir"), core),
+                      (os.path.join("sim", "CMakeFiles", "mobidock_sim.dir"), sim),
+                      (os.path.join("sim", "CMakeFiles", "mobidock_trial.dir"), sim)):
+        d = os.path.join(build, rel)
+        if os.path.isdir(d):
+            into |= object_deps(d)
+    return core, sim
+
+
+def reached_targets(path, targets, deps, core_deps, sim_deps, kills):
+    """The executables the mutated file reaches, likeliest killer first: the test named after
+    the file, then those that killed mutants of the same file, core before simulator, then
+    those that killed most mutants so far."""
+    real = os.path.realpath(path)
+    stem = os.path.splitext(os.path.basename(path))[0]
+    out = []
+    for name in targets:
+        is_sim = name.startswith("mut_sim_")
+        if real in deps[name] or real in core_deps or (is_sim and real in sim_deps):
+            t = name.split("_", 2)[2]
+            t = t[:-5] if t.endswith("_test") else t
+            named = t in stem or stem in t
+            same_file = kills.get((path, name), 0)
+            total = sum(v for (p, n), v in kills.items() if n == name)
+            out.append(((0 if named else 1, -same_file, 1 if is_sim else 0, -total, name), name))
+    return [name for _, name in sorted(out)]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build-mut"))
@@ -202,6 +274,8 @@ def main():
     ap.add_argument("--only", default="", help="run just these mutant ids (comma-separated)")
     ap.add_argument("--resume", action="store_true", help="skip mutants already in --out")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--skip-baseline", action="store_true",
+                    help="do not first check that every test executable passes unmutated")
     ap.add_argument("--include-validation", action="store_true",
                     help="also mutate the bodies of validate() (parameter range checks)")
     args = ap.parse_args()
@@ -228,24 +302,57 @@ def main():
         with open(args.out, "w") as fh:
             fh.write(f"# population {len(population)} mutants, sample {len(sample)}, seed {args.seed}\n")
             fh.write("# id\toutcome\tkilled_by\tbuild_s\ttest_s\n")
-    core = os.path.join(args.build, "test", "mobidock_core_tests")
-    simt = os.path.join(args.build, "test", "sim", "mobidock_sim_tests")
-    targets = ["mobidock_core_tests", "mobidock_sim_tests"]
+    split = split_targets(args.build)
+    if split:
+        targets = sorted(split)
+        if not args.skip_baseline:
+            rc, out, _ = run(["cmake", "--build", args.build, "-j2"], args.build_timeout)
+            if rc != 0:
+                print(out[-3000:], file=sys.stderr)
+                print("run_mutants: the unmutated tree does not build", file=sys.stderr)
+                return 1
+            for name in targets:
+                rc, out, _ = run([split[name][0], "--gtest_brief=1"], args.test_timeout)
+                if rc != 0:
+                    print(out[-3000:], file=sys.stderr)
+                    print(f"run_mutants: {name} fails unmutated: fix that first", file=sys.stderr)
+                    return 1
+        deps = {name: object_deps(split[name][1]) for name in targets}
+        core_deps, sim_deps = library_deps(args.build)
+        if not any(deps.values()):
+            print("run_mutants: no depfiles in the build tree: build it once unmutated", file=sys.stderr)
+            return 1
+    else:
+        targets = ["mobidock_core_tests", "mobidock_sim_tests"]
+        binaries = {"mobidock_core_tests": os.path.join(args.build, "test", "mobidock_core_tests"),
+                    "mobidock_sim_tests": os.path.join(args.build, "test", "sim", "mobidock_sim_tests")}
+    kills = {}  # (mutated file, executable) -> mutants it killed in this run
+    if os.path.exists(args.out):
+        with open(args.out) as fh:
+            for line in fh:
+                f = line.rstrip("\n").split("\t")
+                if len(f) >= 3 and f[1] == "killed" and f[2].startswith("mut_"):
+                    key = (f[0].split(":")[0], f[2].split(":")[0])
+                    kills[key] = kills.get(key, 0) + 1
     counts = {}
     for i, m in enumerate(sample):
         mid = mutant_id(m)
         if mid in done:
             continue
         path = os.path.join(ROOT, m[0])
+        if split:
+            order = reached_targets(m[0], targets, deps, core_deps, sim_deps, kills)
+            plan = [(name, split[name][0]) for name in order]
+        else:
+            plan = [(name, binaries[name]) for name in targets]
         with open(path) as fh:
             original = fh.read()
         try:
             with open(path, "w") as fh:
                 fh.write(apply(m, original))
-            # Core binary first; the simulator's (which recompiles the sim sources) only if
-            # the core suite passes.
-            outcome, by, build_s, test_s = "survived", "", 0.0, 0.0
-            for target, binary in (("mobidock_core_tests", core), ("mobidock_sim_tests", simt)):
+            # A mutant is killed at the first failing executable; the rest are not rebuilt.
+            outcome, by, build_s, test_s = "survived", "" if plan else "no test reaches it", 0.0, 0.0
+            for target, binary in plan:
                 rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target], args.build_timeout)
                 build_s += dt
                 if rc is None:  # a slow machine, not a caught fault: not counted, like build_failed
@@ -257,10 +364,12 @@ def main():
                 rc, out, dt = run([binary, "--gtest_fail_fast", "--gtest_brief=1"], args.test_timeout)
                 test_s += dt
                 if rc is None:
-                    outcome, by = "timeout", os.path.basename(binary)
+                    outcome, by = "timeout", target
                     break
                 if rc != 0:
-                    outcome, by = "killed", first_failure(out) or os.path.basename(binary)
+                    outcome, by = "killed", target + ":" + (first_failure(out) or "exit %d" % rc)
+                    key = (m[0], target)
+                    kills[key] = kills.get(key, 0) + 1
                     break
         finally:
             with open(path, "w") as fh:
@@ -270,7 +379,7 @@ def main():
             fh.write(f"{mid}\t{outcome}\t{by}\t{build_s:.0f}\t{test_s:.0f}\n")
         print(f"[{i + 1}/{len(sample)}] {outcome:12s} {mid} {by} (build {build_s:.0f} s, tests {test_s:.0f} s)", flush=True)
     # Bring the build tree back to the unmutated sources.
-    run(["cmake", "--build", args.build, "-j2", "--target"] + targets, args.build_timeout)
+    run(["cmake", "--build", args.build, "-j2"], args.build_timeout)
     print(" ".join(f"{k}={v}" for k, v in sorted(counts.items())))
     return 0
 
