@@ -28,10 +28,18 @@ lines are left alone):
   const   change a numeric literal (x -> 2x, 0 -> 1, an integer n -> n + 1)
   drop    delete an assignment statement (x = ...;  x += ...;  ++x;)
 
-Outcomes: killed (a test failed), survived (both binaries passed), build_failed (the mutant
-does not compile: not counted in the kill rate), timeout (a test binary ran past its limit:
-counted as killed, as a hang is a caught fault, and reported separately), build_timeout (the
-build ran past --build-timeout: the machine, not the mutant; not counted, rerun it with --only).
+Outcomes: killed (a test failed), survived (every reached executable passed), build_failed (the
+mutant does not compile: not counted in the kill rate), timeout (a test binary ran past its
+limit: counted as killed, as a hang is a caught fault, and reported separately), build_timeout
+(the build ran past --build-timeout: the machine, not the mutant; not counted, rerun it with
+--only), control_failed (a test binary died of a signal, and so did the unmutated source built
+the same way: the build's fault, not the mutant's; not counted, rerun it with --only). A kill by
+a signal is only counted once that control run passed.
+
+The objects a mutant rebuilds are compiled with --mutant-cxx-flags (default -O1 instead of the
+tree's -O3, passed to make as CXX_FLAGS): without -ffast-math both give the same IEEE results,
+and an Eigen-heavy file compiles faster (docs/testing.md). The restored sources rebuild at the
+tree's own flags, from ccache.
 
   tools/mutation/run_mutants.py --build build-mut --sample 60 --seed 1 --out mutants.tsv
 (it runs every build and test at nice 10 itself: do not nice it again, or it runs at 19)
@@ -274,6 +282,9 @@ def main():
     ap.add_argument("--only", default="", help="run just these mutant ids (comma-separated)")
     ap.add_argument("--resume", action="store_true", help="skip mutants already in --out")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--mutant-cxx-flags", default="-O1 -DNDEBUG -fPIC -Wall -Wextra -Wpedantic -fno-math-errno -std=c++17",
+                    help="compiler flags for the objects a mutant rebuilds (Makefile generator: passed as "
+                         "CXX_FLAGS=...; empty keeps the tree's own)")
     ap.add_argument("--skip-baseline", action="store_true",
                     help="do not first check that every test executable passes unmutated")
     ap.add_argument("--include-validation", action="store_true",
@@ -352,8 +363,11 @@ def main():
                 fh.write(apply(m, original))
             # A mutant is killed at the first failing executable; the rest are not rebuilt.
             outcome, by, build_s, test_s = "survived", "" if plan else "no test reaches it", 0.0, 0.0
+            crash, native = None, []
             for target, binary in plan:
-                rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target], args.build_timeout)
+                native = ["--", "CXX_FLAGS=" + args.mutant_cxx_flags] if args.mutant_cxx_flags else []
+                rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target] + native,
+                                  args.build_timeout)
                 build_s += dt
                 if rc is None:  # a slow machine, not a caught fault: not counted, like build_failed
                     outcome, by = "build_timeout", target
@@ -368,12 +382,28 @@ def main():
                     break
                 if rc != 0:
                     outcome, by = "killed", target + ":" + (first_failure(out) or "exit %d" % rc)
-                    key = (m[0], target)
-                    kills[key] = kills.get(key, 0) + 1
+                    crash = (target, binary) if rc < 0 else None
+                    if crash is None:
+                        key = (m[0], target)
+                        kills[key] = kills.get(key, 0) + 1
                     break
         finally:
             with open(path, "w") as fh:
                 fh.write(original)
+        if outcome == "killed" and crash is not None:
+            # Killed by a signal: check that the unmutated source, built with the same flags,
+            # does not crash the same way; if it does, the crash is the build's, not the mutant's.
+            target, binary = crash
+            rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target] + native, args.build_timeout)
+            build_s += dt
+            if rc == 0:
+                rc, out, dt = run([binary, "--gtest_fail_fast", "--gtest_brief=1"], args.test_timeout)
+                test_s += dt
+            if rc != 0:
+                outcome, by = "control_failed", by + " (the unmutated build fails too)"
+            else:
+                key = (m[0], target)
+                kills[key] = kills.get(key, 0) + 1
         counts[outcome] = counts.get(outcome, 0) + 1
         with open(args.out, "a") as fh:
             fh.write(f"{mid}\t{outcome}\t{by}\t{build_s:.0f}\t{test_s:.0f}\n")
