@@ -36,10 +36,11 @@ limit: counted as killed, as a hang is a caught fault, and reported separately),
 the same way: the build's fault, not the mutant's; not counted, rerun it with --only). A kill by
 a signal is only counted once that control run passed.
 
-The objects a mutant rebuilds are compiled with --mutant-cxx-flags (default -O1 instead of the
-tree's -O3, passed to make as CXX_FLAGS): without -ffast-math both give the same IEEE results,
-and an Eigen-heavy file compiles faster (docs/testing.md). The restored sources rebuild at the
-tree's own flags, from ccache.
+Build flags: every object is compiled with the tree's own flags, which differ per target (the
+simulator's carry -DBT_USE_DOUBLE_PRECISION, which Bullet's float64 libraries need), so the
+script never overrides them. For faster rebuilds
+configure the mutation tree at -O1 (-DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG"); the baseline
+check then proves the suite passes at that level.
 
   tools/mutation/run_mutants.py --build build-mut --sample 60 --seed 1 --out mutants.tsv
 (it runs every build and test at nice 10 itself: do not nice it again, or it runs at 19)
@@ -48,7 +49,7 @@ tree's own flags, from ccache.
 Set up the build tree once (Release, its own directory), and build it once unmutated (the
 depfiles come from that build; the run refuses to start if an executable fails unmutated):
   cmake -S . -B build-mut -DMOBIDOCK_WITH_ROS=OFF -DCMAKE_BUILD_TYPE=Release \\
-        -DMOBIDOCK_MUTATION_TARGETS=ON -DMOBIDOCK_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
+        [-DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG"] -DMOBIDOCK_MUTATION_TARGETS=ON -DMOBIDOCK_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
   nice cmake --build build-mut -j2
 It is a tool to run by hand, not part of CI (each mutant costs an incremental build).
 """
@@ -282,9 +283,6 @@ def main():
     ap.add_argument("--only", default="", help="run just these mutant ids (comma-separated)")
     ap.add_argument("--resume", action="store_true", help="skip mutants already in --out")
     ap.add_argument("--list", action="store_true")
-    ap.add_argument("--mutant-cxx-flags", default="-O1 -DNDEBUG -fPIC -Wall -Wextra -Wpedantic -fno-math-errno -std=c++17",
-                    help="compiler flags for the objects a mutant rebuilds (Makefile generator: passed as "
-                         "CXX_FLAGS=...; empty keeps the tree's own)")
     ap.add_argument("--skip-baseline", action="store_true",
                     help="do not first check that every test executable passes unmutated")
     ap.add_argument("--include-validation", action="store_true",
@@ -363,11 +361,9 @@ def main():
                 fh.write(apply(m, original))
             # A mutant is killed at the first failing executable; the rest are not rebuilt.
             outcome, by, build_s, test_s = "survived", "" if plan else "no test reaches it", 0.0, 0.0
-            crash, native = None, []
+            crash = None
             for target, binary in plan:
-                native = ["--", "CXX_FLAGS=" + args.mutant_cxx_flags] if args.mutant_cxx_flags else []
-                rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target] + native,
-                                  args.build_timeout)
+                rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target], args.build_timeout)
                 build_s += dt
                 if rc is None:  # a slow machine, not a caught fault: not counted, like build_failed
                     outcome, by = "build_timeout", target
@@ -394,7 +390,7 @@ def main():
             # Killed by a signal: check that the unmutated source, built with the same flags,
             # does not crash the same way; if it does, the crash is the build's, not the mutant's.
             target, binary = crash
-            rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target] + native, args.build_timeout)
+            rc, out, dt = run(["cmake", "--build", args.build, "-j2", "--target", target], args.build_timeout)
             build_s += dt
             if rc == 0:
                 rc, out, dt = run([binary, "--gtest_fail_fast", "--gtest_brief=1"], args.test_timeout)
