@@ -184,10 +184,12 @@ def apply(m, text):
 
 def run(cmd, timeout, cwd=ROOT):
     """Runs cmd at nice 10 in its own process group; on a timeout or an interruption the whole
-    group (make and its compilers, or a test binary) is killed, not just the first process."""
+    group (make and its compilers, or a test binary) is killed, not just the first process.
+    A process group, not a session: with the kernel's autogroup scheduling a new session is a
+    new scheduling group, whose share of the cores nice does not lower."""
     t0 = time.monotonic()
     p = subprocess.Popen(["nice", "-n", "10"] + cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                         text=True, errors="replace", start_new_session=True)
+                         text=True, errors="replace", preexec_fn=os.setpgrp)
     try:
         out, _ = p.communicate(timeout=timeout)
         return p.returncode, out, time.monotonic() - t0
