@@ -72,25 +72,6 @@ TriggerKind kindOf(Trigger t) {
   return TriggerKind::kEnvFree;
 }
 
-/// The message a kRx* trigger consumes (the engine's rxTrigger, inverted).
-MsgType rxType(Trigger t) {
-  switch (t) {
-    case Trigger::kRxDockingRequest: return MsgType::kDockingRequest;
-    case Trigger::kRxModalities: return MsgType::kModalities;
-    case Trigger::kRxAccept: return MsgType::kAccept;
-    case Trigger::kRxReject: return MsgType::kReject;
-    case Trigger::kRxTrajectory: return MsgType::kTrajectory;
-    case Trigger::kRxTrajectoryAck: return MsgType::kTrajectoryAck;
-    case Trigger::kRxApproachStart: return MsgType::kApproachStart;
-    case Trigger::kRxDocked: return MsgType::kDocked;
-    case Trigger::kRxDisengage: return MsgType::kDisengage;
-    case Trigger::kRxDisengaged: return MsgType::kDisengaged;
-    case Trigger::kRxCancel: return MsgType::kCancel;
-    case Trigger::kRxSvDenial: return MsgType::kSvDenial;
-    default: return MsgType::kNone;
-  }
-}
-
 /// Operator actions carried by OperatorCommand, and the trigger each fires at the receiver
 /// (the engine's dispatch of kOperatorCommand).
 Trigger opTrigger(OperatorAction a) {
@@ -496,7 +477,7 @@ class Writer {
     for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i) {
       const auto t = static_cast<MsgType>(i);
       for (Trigger tr : trig)
-        if (kindOf(tr) == TriggerKind::kMessage && rxType(tr) == t)
+        if (kindOf(tr) == TriggerKind::kMessage && rxMessage(tr) == t)
           o_ << "  :: mt == " << mName(t) << " -> " << fireName(p, tr) << "()\n";
     }
     o_ << "  :: else -> skip /* no row takes this message */\n  fi\n}\n";

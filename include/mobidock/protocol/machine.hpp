@@ -299,4 +299,19 @@ constexpr Trigger rxTrigger(MsgType t) noexcept {
   }
 }
 
+/// rxTrigger and the table's rxMessage are inverses: every message a trigger consumes maps
+/// back to that trigger, and every trigger a message maps to consumes that message.
+constexpr bool rxMapsAgree() noexcept {
+  for (std::size_t i = 0; i < kTriggerCount; ++i) {
+    const Trigger t = static_cast<Trigger>(i);
+    if (rxMessage(t) != MsgType::kNone && rxTrigger(rxMessage(t)) != t) return false;
+  }
+  for (std::size_t i = 0; i < kMsgTypeCount; ++i) {
+    const MsgType m = static_cast<MsgType>(i);
+    if (rxTrigger(m) != Trigger::kCount && rxMessage(rxTrigger(m)) != m) return false;
+  }
+  return true;
+}
+static_assert(rxMapsAgree(), "rxTrigger (machine.hpp) and rxMessage (transition_table.hpp) disagree");
+
 }  // namespace mobidock::protocol

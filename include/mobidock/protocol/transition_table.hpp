@@ -465,6 +465,26 @@ constexpr Outcome outcomeOf(State s) noexcept {
   }
 }
 
+/// The message type a kRx* trigger consumes (kNone for every other trigger). One map for the
+/// table's checks, the engine and the Promela generator.
+constexpr MsgType rxMessage(Trigger t) noexcept {
+  switch (t) {
+    case Trigger::kRxDockingRequest: return MsgType::kDockingRequest;
+    case Trigger::kRxModalities: return MsgType::kModalities;
+    case Trigger::kRxAccept: return MsgType::kAccept;
+    case Trigger::kRxReject: return MsgType::kReject;
+    case Trigger::kRxTrajectory: return MsgType::kTrajectory;
+    case Trigger::kRxTrajectoryAck: return MsgType::kTrajectoryAck;
+    case Trigger::kRxApproachStart: return MsgType::kApproachStart;
+    case Trigger::kRxDocked: return MsgType::kDocked;
+    case Trigger::kRxDisengage: return MsgType::kDisengage;
+    case Trigger::kRxDisengaged: return MsgType::kDisengaged;
+    case Trigger::kRxCancel: return MsgType::kCancel;
+    case Trigger::kRxSvDenial: return MsgType::kSvDenial;
+    default: return MsgType::kNone;
+  }
+}
+
 /// The structural rules the table must keep; index of the first row that breaks one, or
 /// kTransitionCount when all hold. Checked by static_assert below and named in a test.
 ///  1. every state change sets the timer (kStop or a start), so no old timer fires later;
@@ -474,28 +494,11 @@ constexpr Outcome outcomeOf(State s) noexcept {
 ///     reach them has a catch-all (kNone guard) kAttemptEnded row there;
 ///  5. for one (party, from, trigger), a kNone-guard row comes last (later rows could not fire).
 constexpr std::size_t checkTable() noexcept {
-  constexpr auto rx = [](Trigger t) -> MsgType {
-    switch (t) {
-      case Trigger::kRxDockingRequest: return MsgType::kDockingRequest;
-      case Trigger::kRxModalities: return MsgType::kModalities;
-      case Trigger::kRxAccept: return MsgType::kAccept;
-      case Trigger::kRxReject: return MsgType::kReject;
-      case Trigger::kRxTrajectory: return MsgType::kTrajectory;
-      case Trigger::kRxTrajectoryAck: return MsgType::kTrajectoryAck;
-      case Trigger::kRxApproachStart: return MsgType::kApproachStart;
-      case Trigger::kRxDocked: return MsgType::kDocked;
-      case Trigger::kRxDisengage: return MsgType::kDisengage;
-      case Trigger::kRxDisengaged: return MsgType::kDisengaged;
-      case Trigger::kRxCancel: return MsgType::kCancel;
-      case Trigger::kRxSvDenial: return MsgType::kSvDenial;
-      default: return MsgType::kNone;
-    }
-  };
   for (std::size_t i = 0; i < kTransitionCount; ++i) {
     const Transition& r = kTransitions[i];
     if (r.to != r.from && r.timer == TimerOp::kKeep) return i;
     if ((r.send == MsgType::kNone) != (r.dest == Dest::kNone)) return i;
-    if (r.gate == Gate::kSvApproval && !needsSvApproval(rx(r.trigger))) return i;
+    if (r.gate == Gate::kSvApproval && !needsSvApproval(rxMessage(r.trigger))) return i;
     if (r.party == Party::kSv && r.gate == Gate::kSvApproval) return i;
     if ((r.from == State::kRejected || r.from == State::kAborted) && r.trigger != Trigger::kAttemptEnded) return i;
     for (std::size_t j = i + 1; j < kTransitionCount; ++j) {
