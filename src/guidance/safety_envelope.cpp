@@ -144,7 +144,12 @@ struct HalfSpace {
   Vec3 n = Vec3::Zero();
   double b = 0.0;
   bool active = false;
-  bool holds(const Vec3& a) const { return !active || n.dot(a) <= b + 1e-12; }
+  // Tolerance relative to the magnitudes: a projection onto the plane rounds n . x to within
+  // a few ulps of |a| and |b|, so an absolute 1e-12 failed its own check for |a| ~ 1e3-1e4
+  // and sent the limits back to the raw command.
+  bool holds(const Vec3& a) const {
+    return !active || n.dot(a) <= b + 1e-12 * (1.0 + std::abs(b) + a.lpNorm<1>());
+  }
 };
 
 constexpr int kMaxHalfSpaces = 3;  // closing, relative, keep-clear

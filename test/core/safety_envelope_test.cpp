@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 namespace mobidock::guidance {
 namespace {
 
@@ -436,6 +438,28 @@ struct RisingTauv {
   }
 };
 constexpr double kRisingBound = 0.436825;
+
+TEST(KeepClear, HoldsForHugeCommandsInEveryDirection) {
+  // A projected command must pass the envelope's own check however large the command: with
+  // an absolute tolerance, rounding in n . x at |a| ~ 1e4-1e5 failed it in a few percent of
+  // directions and the raw command came back. Seeded directions, |a| = 1e5.
+  const SafetyEnvelopeParams p;
+  const TurningTauv s;
+  std::uint64_t state = 12345;
+  auto uniform = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53 * 2.0 - 1.0;
+  };
+  int violations = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 d(uniform(), uniform(), uniform());
+    if (d.norm() < 1e-3) continue;
+    const Vec3 a = 1e5 * d.normalized() + 10.0 * s.u;  // closing, plus a large tangential part
+    const EnvelopeResult r = applySafetyEnvelope(p, a, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false);
+    if (!(r.linear_acc.dot(s.u) <= s.b + 1e-9)) ++violations;
+  }
+  EXPECT_EQ(violations, 0);
+}
 
 TEST(KeepClear, ParallelLimitsGiveTheTightest) {
   // Docking point 0.5045 below the DS CG, moving with the TAUV: w = -0.5 z. Closing: c = 0.5,
