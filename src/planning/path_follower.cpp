@@ -121,7 +121,10 @@ FollowerOutput PathFollower::step(const FollowerInput& in) noexcept {
     out.status = configured_ ? FollowerStatus::kNoPath : FollowerStatus::kNotConfigured;
     return out;
   }
-  if (!in.position_in_local.allFinite() || !std::isfinite(in.yaw_rad)) {
+  // A position beyond kMaxCoordinateM is no vehicle on a local plane; it would also overflow
+  // the cross-track arithmetic to an infinite output.
+  if (!in.position_in_local.allFinite() || !std::isfinite(in.yaw_rad) ||
+      in.position_in_local.cwiseAbs().maxCoeff() > kMaxCoordinateM) {
     FollowerOutput out = last_;
     out.status = FollowerStatus::kBadInput;
     return out;
@@ -158,7 +161,7 @@ FollowerOutput PathFollower::step(const FollowerInput& in) noexcept {
   } else {
     out.status = FollowerStatus::kFollowing;
   }
-  if (!std::isfinite(out.yaw_setpoint_rad) || !std::isfinite(out.along_track_m)) {
+  if (!std::isfinite(out.yaw_setpoint_rad) || !std::isfinite(out.along_track_m) || !std::isfinite(out.cross_track_m)) {
     out = last_;
     out.status = FollowerStatus::kBadInput;
     return out;

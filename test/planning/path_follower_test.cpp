@@ -238,6 +238,13 @@ TEST(PlanningFollower, StatusesBadInputAndSetUpErrors) {
   EXPECT_DOUBLE_EQ(bad_out.yaw_setpoint_rad, o.yaw_setpoint_rad);  // the last good set-points
   EXPECT_TRUE(std::isfinite(bad_out.heading_setpoint_rad));
   EXPECT_EQ(f.step(at(0, 0, std::numeric_limits<double>::infinity())).status, FollowerStatus::kBadInput);
+  // A finite but absurd position (its cross-track product overflows) is bad input, and the
+  // progress along the path is kept.
+  const FollowerOutput huge = f.step(at(1.7e308, -1.7e308));
+  EXPECT_EQ(huge.status, FollowerStatus::kBadInput);
+  EXPECT_TRUE(std::isfinite(huge.cross_track_m));
+  EXPECT_EQ(huge.segment, o.segment);
+  EXPECT_EQ(f.step(at(1.0e7 + 1.0, 0)).status, FollowerStatus::kBadInput);
   EXPECT_EQ(f.step(at(10, 500)).status, FollowerStatus::kOffPath);  // 500 m > max_cross_track_m = 200
   o = f.step(at(60, 0));
   EXPECT_EQ(o.status, FollowerStatus::kFinished);

@@ -64,8 +64,12 @@ class PathFollower {
   /// Back to the path's start (along-track 0, first segment).
   void reset() noexcept;
 
-  /// One guidance step. Non-finite input: status kBadInput and the previous set-points (the
-  /// path's start yaw before the first good step), never a NaN.
+  /// Positions beyond this in either local coordinate are bad input [m] (1e7 m: 10,000 km).
+  static constexpr double kMaxCoordinateM = 1e7;
+
+  /// One guidance step. Non-finite input, or a position beyond kMaxCoordinateM: status
+  /// kBadInput and the previous set-points (the path's start yaw before the first good step),
+  /// never a NaN or an infinity, and the progress along the path is kept.
   FollowerOutput step(const FollowerInput& in) noexcept;
 
   const Path& path() const { return path_; }
