@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # mobidock_bench: Google Benchmark, part of the ROS-free build. JSON output:
 #   mobidock_bench --benchmark_format=json --benchmark_out=bench.json
-add_executable(mobidock_bench bench_main.cpp)
+# The wire format's seal + open (wire_bench.cpp) is in it too, and alone in mobidock_wire_bench.
+add_executable(mobidock_bench bench_main.cpp wire_bench.cpp)
 target_link_libraries(mobidock_bench PRIVATE mobidock::core benchmark::benchmark_main)
 if(MOBIDOCK_BUILD_SIM)
   target_link_libraries(mobidock_bench PRIVATE mobidock::sim)
