@@ -62,6 +62,7 @@ add_library(mobidock_core STATIC
   src/protocol/machine.cpp
   src/protocol/lossy_link.cpp
   src/comms/wire.cpp
+  src/comms/measurement_wire.cpp
   src/comms/links.cpp
   src/comms/link_router.cpp
   src/comms/compress.cpp

@@ -12,6 +12,7 @@ add_library(mobidock_sim STATIC
   src/sensors.cpp
   src/scenario.cpp
   src/trial.cpp
+  src/trial_links.cpp
   src/trial_output.cpp
 )
 add_library(mobidock::sim ALIAS mobidock_sim)

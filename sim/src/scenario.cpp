@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/scenario.hpp"
 
+#include "mobidock/config/links_yaml.hpp"
+
 #include "mobidock/config/params_yaml.hpp"
 #include "mobidock/config/yaml_reader.hpp"
 #include "mobidock/io/text_file.hpp"
@@ -169,7 +171,30 @@ Status Scenario::validate() const {
     return bad("simulation.control_dt_s must be a whole multiple of physics_dt_s");
   if (!(log_dt_s >= control_dt_s)) return bad("simulation.log_dt_s must be >= control_dt_s");
   if (!(abort_distance_m > (ds.start_offset.norm()))) return bad("simulation.abort_distance_m must exceed the starting distance");
+  if (Status s = validateLinks(); !s) return s;
   return validateProtocol();
+}
+
+Status Scenario::validateLinks() const {
+  if (Status s = links.params.validate(); !s) return Status::invalid("links." + s.message());
+  for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) {
+    const std::string key = std::string("links.telemetry_rate_hz.") + comms::toString(static_cast<comms::LinkKind>(k));
+    if (Status s = requireRange(key, links.telemetry_rate_hz[k], Range::aboveLow(0.0, 100.0, "Hz")); !s) return s;
+  }
+  if (Status s = config::requireRanges({
+          {"links.beam_attenuation_per_m", links.beam_attenuation_per_m, Range::aboveLow(0.0, 100.0, "1/m")},
+          {"links.acoustic_noise_excess_db", links.acoustic_noise_excess_db, Range::closed(0.0, 100.0, "dB")},
+      });
+      !s)
+    return s;
+  for (std::size_t i = 0; i < links.outages.size(); ++i) {
+    const std::string key = "links.outages[" + std::to_string(i) + "]";
+    const LinkOutage& o = links.outages[i];
+    if (Status s = requireRange(key + ".from_s", o.from_s, Range::closed(0.0, duration_s, "s")); !s) return s;
+    if (!(o.to_s > o.from_s && o.to_s <= 86400.0))
+      return Status::invalid(key + ".to_s must be in (from_s, 86400] s, got " + formatNumber(o.to_s));
+  }
+  return Status::ok();
 }
 
 const char* toString(ScriptedEvent::Action a) {
@@ -187,7 +212,6 @@ Status Scenario::validateProtocol() const {
     if (!events.empty()) return bad("events need protocol.enabled: true");
     return Status::ok();
   }
-  if (Status s = protocol.link.validate(); !s) return bad("protocol.link." + s.message());
   if (Status s = protocol.params.validate(); !s) return bad("protocol." + s.message());
   if (Status s = protocol.negotiation.validate(); !s) return bad("protocol." + s.message());
   if (Status s = config::requireRanges({
@@ -254,18 +278,47 @@ void readCurrentVec(const MapReader& m, Vec3& v) {
   m.read("up_mps", v.z());
 }
 
+// `key` as a link kind: acoustic, optical, tether, inductive or all (kCount); absent: all.
+comms::LinkKind readLinkKind(const MapReader& m, const std::string& key) {
+  std::string name = "all";
+  m.read(key, name);
+  if (name == "all") return comms::LinkKind::kCount;
+  for (std::size_t k = 0; k < comms::kLinkKindCount; ++k)
+    if (name == comms::kLinkKindNames[k]) return static_cast<comms::LinkKind>(k);
+  m.fail(key, "= '" + name + "': expected acoustic, optical, tether, inductive or all");
+}
+
+// links (docs/scenarios.md, "Links"; docs/comms.md, "In the trial"): the link models in
+// config/links.yaml's schema, the telemetry rate per link, the water, and outages.
+void readLinksKeys(const MapReader& m, Scenario& s) {
+  auto l = m.optionalChild("links");
+  if (!l) return;
+  LinksScenario& ls = s.links;
+  ls.params = config::loadLinksParams(*l);
+  if (auto r = l->optionalChild("telemetry_rate_hz")) {
+    for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) r->read(comms::kLinkKindNames[k], ls.telemetry_rate_hz[k]);
+  }
+  l->read("beam_attenuation_per_m", ls.beam_attenuation_per_m);
+  l->read("acoustic_noise_excess_db", ls.acoustic_noise_excess_db);
+  if (l->has("outages")) {
+    for (const MapReader& o : l->sequence("outages")) {
+      LinkOutage& out = ls.outages.emplace_back();
+      out.link = readLinkKind(o, "link");
+      o.require("from_s", out.from_s);
+      o.require("to_s", out.to_s);
+    }
+  }
+}
+
 // protocol, restrictions and events (docs/scenarios.md, "Protocol").
 void readProtocolKeys(const MapReader& m, Scenario& s) {
   if (auto p = m.optionalChild("protocol")) {
     ProtocolScenario& ps = s.protocol;
     p->read("enabled", ps.enabled);
-    if (auto l = p->optionalChild("link")) {
-      l->read("latency_min_s", ps.link.latency_min_s);
-      l->read("latency_max_s", ps.link.latency_max_s);
-      l->read("loss_probability", ps.link.loss_probability);
-      l->read("duplicate_probability", ps.link.duplicate_probability);
-      l->read("max_consecutive_losses", ps.link.max_consecutive_losses);
-    }
+    // The in-memory stand-in link is gone: protocol messages cross the link models.
+    if (p->has("link"))
+      p->fail("link", "is no longer a key: protocol messages cross the links of the 'links' block (docs/comms.md, "
+                      "\"In the trial\")");
     protocol::ProtocolParams& pp = ps.params;
     p->read("reply_timeout_s", pp.reply_timeout_s);
     p->read("max_retries", pp.max_retries);
@@ -325,17 +378,23 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
       ScriptedEvent& ev = s.events.emplace_back();
       e.require("t_s", ev.t_s);
       std::string party, action;
-      e.require("party", party);
       e.require("action", action);
-      if (party == "ds") ev.party = protocol::Party::kDs;
-      else if (party == "tauv") ev.party = protocol::Party::kTauv;
-      else if (party == "sv") ev.party = protocol::Party::kSv;
-      else e.fail("party", "= '" + party + "': expected ds, tauv or sv");
       if (action == "cancel") ev.action = ScriptedEvent::Action::kCancel;
       else if (action == "deny") ev.action = ScriptedEvent::Action::kDeny;
       else if (action == "link_down") ev.action = ScriptedEvent::Action::kLinkDown;
       else e.fail("action", "= '" + action + "': expected cancel, deny or link_down");
-      if (ev.action == ScriptedEvent::Action::kLinkDown) e.require("duration_s", ev.duration_s);
+      if (ev.action == ScriptedEvent::Action::kLinkDown) {
+        // An outage of the links: nobody acts, so no party.
+        if (e.has("party")) e.fail("party", "is not a key of link_down (an outage of the links has no party)");
+        e.require("duration_s", ev.duration_s);
+        ev.link = readLinkKind(e, "link");
+      } else {
+        e.require("party", party);
+        if (party == "ds") ev.party = protocol::Party::kDs;
+        else if (party == "tauv") ev.party = protocol::Party::kTauv;
+        else if (party == "sv") ev.party = protocol::Party::kSv;
+        else e.fail("party", "= '" + party + "': expected ds, tauv or sv");
+      }
     }
   }
 }
@@ -478,6 +537,7 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     si->read("log_dt_s", s.log_dt_s);
     si->read("abort_distance_m", s.abort_distance_m);
   }
+  readLinksKeys(m, s);
   readProtocolKeys(m, s);
   m.finish();
   if (Status st = s.validate(); !st) {

@@ -124,6 +124,7 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   dp.odometry = scenario_.odometry == Odometry::kTruth ? onboard::DsOdometry::kTruth : onboard::DsOdometry::kUkf;
   dp.protocol_enabled = false;  // the paper's simulations start at the approach (Sec. V)
   if (scenario_.protocol.enabled) setUpProtocol(dp);
+  setUpLinks();
 
   ds_ = std::make_unique<SimBody>(ds_desc_);
   tauv_ = std::make_unique<SimBody>(tauv_desc_);
@@ -217,6 +218,7 @@ void Trial::finish(Outcome o, const std::string& reason) {
   result_.measurements = bus_->counters();
   result_.filter = ds_onboard_->filterCounters();
   result_.envelope = ds_onboard_->envelopeCounters();
+  result_.links = links_->result();
   if (tauv_onboard_) finishProtocol();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   result_.tauv_abs_rms_m = n_abs_ ? std::sqrt(sum2_abs_ / n_abs_) : nan;
@@ -278,9 +280,6 @@ void Trial::setUpProtocol(onboard::DsOnboardParams& dp) {
   if (Status s = sv_onboard_->configure(sp); !s)
     throw std::invalid_argument(scenario_.source + ": SV onboard " + s.message());
 
-  link_ = std::make_unique<protocol::LossyLink>();
-  if (Status s = link_->configure(ps.link, options_.seed ^ 0xD1B54A32D192ED03ull); !s)
-    throw std::invalid_argument(scenario_.source + ": protocol.link." + s.message());
   event_done_.assign(scenario_.events.size(), false);
   result_.protocol.enabled = true;
 }
@@ -299,12 +298,9 @@ void Trial::record(protocol::Party p, const protocol::TransitionEvent* e, std::s
 }
 
 void Trial::protocolBeforeDs(const geo::KinematicState& tauv_true) {
-  protocol::Delivery d;
-  for (std::size_t guard = 0; guard < protocol::kLinkCapacity && link_->pop(t_, d); ++guard) {
-    if (d.to == protocol::Party::kDs) ds_onboard_->receive(d.message, t_);
-    if (d.to == protocol::Party::kTauv) tauv_onboard_->receive(d.message, t_);
-    if (d.to == protocol::Party::kSv) sv_onboard_->receive(d.message, t_);
-  }
+  // What reached the TAUV and the SV over the links (the DS's: deliverToDs).
+  deliverProtocol(protocol::Party::kTauv);
+  deliverProtocol(protocol::Party::kSv);
   // Each vessel's own navigation: the TAUV's is its own solution (here its true state), the
   // SV's its fixed position.
   onboard::TauvNavigation nav;
@@ -337,7 +333,7 @@ void Trial::protocolBeforeDs(const geo::KinematicState& tauv_true) {
       case ScriptedEvent::Action::kDeny:
         sv_onboard_->receive(ExecCommand{ExecCommandKind::kDeny, protocol::Reason::kOperator, {}}, t_);
         break;
-      case ScriptedEvent::Action::kLinkDown: link_->setOutage(t_, t_ + e.duration_s); break;
+      case ScriptedEvent::Action::kLinkDown: break;  // an outage in the links' schedule (setUpLinks)
     }
   }
   // The DS's planner, between two steps (DsOnboard::plan is set-up code: it allocates).
@@ -351,13 +347,13 @@ void Trial::protocolBeforeDs(const geo::KinematicState& tauv_true) {
 
 void Trial::protocolAfterDs(const onboard::DsOutputs& out) {
   const double dt = scenario_.control_dt_s;
-  for (std::size_t i = 0; i < out.protocol.message_count; ++i) link_->send(out.protocol.messages[i], t_);
+  for (std::size_t i = 0; i < out.protocol.message_count; ++i) links_->sendProtocol(out.protocol.messages[i], t_);
   record(protocol::Party::kDs, out.protocol.events.data(), out.protocol.event_count);
   const onboard::TauvOutputs& to = tauv_onboard_->step(t_, dt);
-  for (std::size_t i = 0; i < to.message_count; ++i) link_->send(to.messages[i], t_);
+  for (std::size_t i = 0; i < to.message_count; ++i) links_->sendProtocol(to.messages[i], t_);
   record(protocol::Party::kTauv, to.protocol_events.data(), to.protocol_event_count);
   const onboard::SvOutputs& so = sv_onboard_->step(t_, dt);
-  for (std::size_t i = 0; i < so.message_count; ++i) link_->send(so.messages[i], t_);
+  for (std::size_t i = 0; i < so.message_count; ++i) links_->sendProtocol(so.messages[i], t_);
   record(protocol::Party::kSv, so.protocol_events.data(), so.protocol_event_count);
   // Who ended the attempt and why, from the first party (DS, TAUV, SV) whose attempt ended: a
   // DS that never heard of the attempt (a link down from the start) has nothing to say.
@@ -384,7 +380,7 @@ bool Trial::protocolEnded() const {
   if (end_outcome_ == protocol::Outcome::kNone) return false;
   for (const protocol::Machine* m : {&ds_onboard_->machine(), &tauv_onboard_->machine(), &sv_onboard_->machine()})
     if (!protocol::isResting(m->state())) return false;
-  return link_->inFlight() == 0;
+  return links_->inFlight() == 0;
 }
 
 void Trial::finishProtocol() {
@@ -394,7 +390,66 @@ void Trial::finishProtocol() {
   r.ended_by = ended_by_;
   r.reason = end_reason_;
   r.final_state = {ds_onboard_->machine().state(), tauv_onboard_->machine().state(), sv_onboard_->machine().state()};
-  r.link = link_->counters();
+  const TransportResult tr = links_->result();
+  r.link.sent = tr.protocol_sent;
+  r.link.delivered = tr.protocol_delivered;
+  r.link.no_link = tr.protocol_no_link;
+}
+
+// ---- The links between the vessels (docs/comms.md, "In the trial").
+
+// Frames a vessel can receive in one period: every slot of every link (what is left waits).
+constexpr std::size_t kMaxDeliveries = comms::LinkSet::kLinks * comms::kLinkSlots;
+
+void Trial::setUpLinks() {
+  // The SV: at restrictions.sv_position, else above the DS's start, at the surface.
+  const RestrictionsScenario& rs = scenario_.restrictions;
+  const Vec3 ds_start = scenario_.tauv.start + scenario_.ds.start_offset;
+  sv_x_ = rs.sv_position ? rs.sv_position->first : ds_start.x();
+  sv_y_ = rs.sv_position ? rs.sv_position->second : ds_start.y();
+  // Every link_down event is an outage of its own (two never overwrite each other).
+  LinksScenario ls = scenario_.links;
+  for (const ScriptedEvent& e : scenario_.events) {
+    if (e.action == ScriptedEvent::Action::kLinkDown) ls.outages.push_back({e.link, e.t_s, e.t_s + e.duration_s});
+  }
+  links_ = std::make_unique<TrialLinks>();
+  if (Status s = links_->configure(ls, streamSeed(options_.seed, "links")); !s)
+    throw std::invalid_argument(scenario_.source + ": " + s.message());
+}
+
+void Trial::linksGeometry(const geo::KinematicState& ds_true, const geo::KinematicState& tauv_true) {
+  // The trial ends at docking: the inductive link (docked only) never comes up here.
+  (void)links_->update(t_, ds_true.pose.position, tauv_true.pose.position, Vec3(sv_x_, sv_y_, 0.0), false);
+}
+
+void Trial::toDs(const estimation::Measurement& m) {
+  using estimation::MeasurementKind;
+  if (m.kind == MeasurementKind::kTelemetry) {
+    (void)links_->offerTelemetry(m, t_);  // the TAUV's, at its link's rate
+    return;
+  }
+  if (m.kind == MeasurementKind::kUsblGeographic) {
+    (void)links_->sendFix(m, t_);  // the SV's, relayed to the DS
+    return;
+  }
+  // Only a finite fix velocity: a non-finite one would make a non-finite stand-in.
+  if (m.kind == MeasurementKind::kDsNavigation && m.velocity.allFinite()) ds_nav_velocity_ = m.velocity;
+  ds_onboard_->receive(m, t_);
+}
+
+void Trial::deliverToDs() {
+  for (std::size_t i = 0; i < kMaxDeliveries && links_->next(protocol::Party::kDs, t_, delivery_); ++i) {
+    if (delivery_.is_measurement) ds_onboard_->receive(delivery_.fix, t_);
+    else if (tauv_onboard_) ds_onboard_->receive(delivery_.message, t_);
+  }
+}
+
+void Trial::deliverProtocol(protocol::Party self) {
+  for (std::size_t i = 0; i < kMaxDeliveries && links_->next(self, t_, delivery_); ++i) {
+    if (delivery_.is_measurement) continue;  // no measurement is addressed to the TAUV or the SV
+    if (self == protocol::Party::kTauv) tauv_onboard_->receive(delivery_.message, t_);
+    if (self == protocol::Party::kSv) sv_onboard_->receive(delivery_.message, t_);
+  }
 }
 
 void Trial::updateTauvCommand(double t) {
@@ -428,14 +483,13 @@ bool Trial::step() {
   const double dt_c = scenario_.control_dt_s;
   const double dt_p = scenario_.physics_dt_s;
 
-  // Everything that has arrived goes to the DS's onboard software.
+  // Everything that has arrived goes to the DS's onboard software: its own sensors from the
+  // bus, the TAUV's telemetry and the SV's fixes once they have crossed the links.
   const bool ukf = scenario_.odometry == Odometry::kUkf;
-  bus_->deliver(t_, [&](const estimation::Measurement& m) {
-    // Only a finite fix velocity: a non-finite one would make a non-finite stand-in.
-    if (m.kind == estimation::MeasurementKind::kDsNavigation && m.velocity.allFinite()) ds_nav_velocity_ = m.velocity;
-    ds_onboard_->receive(m, t_);
-  });
   const geo::KinematicState ds_true = ds_->kinematics(), tauv_true = tauv_->kinematics();
+  linksGeometry(ds_true, tauv_true);
+  bus_->deliver(t_, [&](const estimation::Measurement& m) { toDs(m); });
+  deliverToDs();
   if (tauv_onboard_) protocolBeforeDs(tauv_true);
   if (!ukf) ds_onboard_->receive(onboard::PerfectNavigation{t_, ds_true, tauv_true}, t_);  // truth odometry
   // A TRUTH LEAK pending the DVL (issue 13; docs/onboard.md, docs/trials.md): the stand-in
@@ -507,6 +561,13 @@ bool Trial::step() {
   sample_.lifecycle = out.lifecycle;
   sample_.protocol = out.protocol.state;
   result_.min_error_m = std::min(result_.min_error_m, sample_.error.position_m);
+  sample_.telemetry_link = links_->lastTelemetryLink();
+  sample_.telemetry_rate_hz = links_->telemetryRateHz();
+  {
+    const TransportResult tr = links_->result();
+    sample_.telemetry_delivered = tr.telemetry_delivered;
+    sample_.frames_rejected = tr.rejected;
+  }
 
   if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {
     finish(Outcome::kAborted, "vehicle state became non-finite");

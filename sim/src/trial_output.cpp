@@ -20,7 +20,8 @@ Status TrialRecorder::open(const std::string& csv_path, double log_dt_s) {
   next_ = 0.0;
   status_ = csv_.open(csv_path, {"t_s", "distance_m", "metric_m", "rel_speed_mps", "attitude_err_rad", "law_weight", "wayline", "law",
                                  "ds_x", "ds_y", "ds_z", "tauv_x", "tauv_y", "tauv_z", "cmd_ax", "cmd_ay", "cmd_az", "thrust_fraction",
-                                 "contact", "guidance_status"});
+                                 "contact", "guidance_status", "telemetry_link", "telemetry_rate_hz",
+                                 "telemetry_delivered", "frames_rejected"});
   return status_;
 }
 
@@ -33,7 +34,10 @@ void TrialRecorder::record(const TrialSample& s, bool last) {
           s.ds.pose.position.x(), s.ds.pose.position.y(), s.ds.pose.position.z(),
           s.tauv.pose.position.x(), s.tauv.pose.position.y(), s.tauv.pose.position.z(),
           g.command.linear_acc.x(), g.command.linear_acc.y(), g.command.linear_acc.z(), s.max_thrust_fraction,
-          s.contact ? 1.0 : 0.0, static_cast<double>(static_cast<int>(g.status))};
+          s.contact ? 1.0 : 0.0, static_cast<double>(static_cast<int>(g.status)),
+          // The link code (comms::LinkKind: 0 acoustic, 1 optical, 2 tether, 3 inductive; -1 none yet).
+          s.telemetry_link == comms::LinkKind::kCount ? -1.0 : static_cast<double>(static_cast<int>(s.telemetry_link)),
+          s.telemetry_rate_hz, static_cast<double>(s.telemetry_delivered), static_cast<double>(s.frames_rejected)};
   status_ = csv_.writeRow(row_);
 }
 
@@ -66,12 +70,9 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
   j.set("plans_failed", p.plans_failed);
   j.set("events_applied", p.events_applied);
   io::JsonSummary link;
-  link.set("sent", static_cast<std::uint64_t>(p.link.sent));
-  link.set("lost", static_cast<std::uint64_t>(p.link.lost));
-  link.set("outage_lost", static_cast<std::uint64_t>(p.link.outage_lost));
-  link.set("duplicated", static_cast<std::uint64_t>(p.link.duplicated));
-  link.set("delivered", static_cast<std::uint64_t>(p.link.delivered));
-  link.set("overflow", static_cast<std::uint64_t>(p.link.overflow));
+  link.set("sent", p.link.sent);
+  link.set("delivered", p.link.delivered);
+  link.set("no_link", p.link.no_link);
   j.setObject("link", link);
   j.set("timeline_cap", static_cast<std::uint64_t>(ProtocolResult::kMaxTimeline));
   j.set("timeline_dropped", p.timeline_dropped);
@@ -87,6 +88,36 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
     tl.push_back(std::move(x));
   }
   j.setArray("timeline", tl);
+  return j;
+}
+
+// What crossed the links (docs/comms.md, "In the trial").
+io::JsonSummary linksJson(const TransportResult& t) {
+  io::JsonSummary j;
+  for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) {
+    const LinkUse& u = t.per_link[k];
+    io::JsonSummary l;
+    l.set("sent_messages", u.sent_messages);
+    l.set("sent_bytes", u.sent_bytes);
+    l.set("delivered_messages", u.delivered_messages);
+    l.set("delivered_bytes", u.delivered_bytes);
+    l.set("dropped_messages", u.dropped_messages);
+    l.set("rejected_messages", u.rejected_messages);
+    l.set("rejected_bytes", u.rejected_bytes);
+    j.setObject(comms::kLinkKindNames[k], l);
+  }
+  j.set("telemetry_sent", t.telemetry_sent);
+  j.set("telemetry_delivered", t.telemetry_delivered);
+  j.set("sv_fixes_sent", t.fixes_sent);
+  j.set("sv_fixes_delivered", t.fixes_delivered);
+  j.set("protocol_sent", t.protocol_sent);
+  j.set("protocol_delivered", t.protocol_delivered);
+  j.set("no_link", t.no_link);
+  j.set("refused", t.refused);
+  j.set("duplicates", t.duplicates);
+  j.set("stale", t.stale);
+  j.set("rejected", t.rejected);
+  j.set("injected", t.injected);
   return j;
 }
 
@@ -156,6 +187,7 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
     m.setObject(estimation::toString(static_cast<estimation::MeasurementKind>(k)), c);
   }
   j.setObject("measurements", m);
+  j.setObject("links", linksJson(r.links));
   j.setObject("protocol", protocolJson(r.protocol));
   return j;
 }

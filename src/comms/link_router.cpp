@@ -233,15 +233,25 @@ bool LinkRouter::poll(double t_s, const LinkGeometry& g, RoutedFrame& out) noexc
   for (std::size_t i = 0; i < link_count_; ++i) {
     Link* l = links_[i];
     for (std::size_t k = 0; k < kLinkSlots && l->poll(self, t_s, g, scratch_); ++k) {
-      const WireResult w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(),
-                                       params_.wire.key_count, self, message_);
-      // decodeFrame accepts only frames of at most kMaxFrameBytes, so the copy below fits.
+      // Either decoder accepts only frames of at most kMaxFrameBytes, so the copy below fits.
+      Party sender = Party::kCount;
+      WireResult w;
+      if (isMeasurementFrame(scratch_.bytes.data(), scratch_.size)) {
+        w = decodeMeasurementFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(),
+                                   params_.wire.key_count, self, fix_, sender);
+      } else {
+        w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), params_.wire.key_count, self,
+                        message_);
+        sender = message_.header.sender;
+      }
       if (!w.ok()) {
         ++stats_.rejected;
         ++stats_.rejected_by_status[static_cast<std::size_t>(w.status) % kWireStatusCount];
+        auto& c = stats_.per_link[static_cast<std::size_t>(l->kind())];
+        ++c.rx_rejected;
+        c.rx_rejected_bytes += scratch_.size;
         continue;
       }
-      const Party sender = message_.header.sender;
       if (sender != l->other(self)) {
         ++stats_.wrong_sender;
         continue;

@@ -231,6 +231,7 @@ bool Link::geometryFinite(const LinkGeometry& g) const noexcept {
 LinkQuality Link::quality(const LinkGeometry& g) const noexcept {
   // A non-finite end is a broken navigation or simulation: no link, whatever its kind.
   if (!configured_ || !geometryFinite(g)) return LinkQuality{};
+  if (g.blocked[static_cast<std::size_t>(kind_) % kLinkKindCount]) return LinkQuality{};
   const geo::Vec3& pa = g.position_local[static_cast<std::size_t>(a_)];
   const geo::Vec3& pb = g.position_local[static_cast<std::size_t>(b_)];
   const double d = (pa - pb).norm();

@@ -28,6 +28,7 @@
 /// read no clock; their loops are bounded by the link count and the links' slot count.
 
 #include "mobidock/comms/links.hpp"
+#include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/comms/wire.hpp"
 
 #include <array>
@@ -66,6 +67,8 @@ struct RouterLinkCounters {
   std::uint64_t tx_bytes = 0;
   std::uint64_t rx_messages = 0;  ///< delivered to the application
   std::uint64_t rx_bytes = 0;
+  std::uint64_t rx_rejected = 0;  ///< arrived on this link and failed authentication or decoding
+  std::uint64_t rx_rejected_bytes = 0;
 };
 
 struct RouterStats {
@@ -130,6 +133,7 @@ class LinkRouter {
   double last_s_ = 0.0;          ///< last accepted time [s]
   LinkFrame scratch_{};          ///< a withdrawn or polled frame (members: no large stack frames)
   protocol::Message message_{};  ///< decodeFrame's output, only its header is used
+  estimation::Measurement fix_{};  ///< decodeMeasurementFrame's output, unused
 };
 
 }  // namespace mobidock::comms

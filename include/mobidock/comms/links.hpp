@@ -88,6 +88,10 @@ struct LinkGeometry {
   double beam_attenuation_per_m = 0.151;
   /// Acoustic noise above the nominal level the loss figures assume [dB] (>= 0 raises loss).
   double acoustic_noise_excess_db = 0.0;
+  /// Links the world blocks now, by kind (an obstacle in the optical beam, a jammed or
+  /// shadowed acoustic channel, a cut tether): a blocked link is unavailable, as if out of
+  /// range. The trial's outages set it (docs/comms.md, "In the trial").
+  std::array<bool, kLinkKindCount> blocked{};
 };
 
 /// Acoustic modem (USBL-integrated). Half-duplex; loss grows with range and noise.
@@ -356,6 +360,7 @@ class LinkSet {
   static constexpr std::size_t kLinks = 6;
   Status configure(const LinksParams& p, std::uint64_t seed);
   Link& link(std::size_t i) noexcept { return links_[i % kLinks]; }
+  const Link& link(std::size_t i) const noexcept { return links_[i % kLinks]; }
   /// The links `party` is an end of, written to `out`; returns how many.
   std::size_t linksOf(protocol::Party party, std::array<Link*, kLinks>& out) noexcept;
   /// The link of `kind` between x and y, or nullptr.

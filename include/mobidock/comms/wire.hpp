@@ -153,6 +153,10 @@ enum class WireField : std::uint8_t {
   kSvY,
   kSvSiteRadius,
   kRecipient,
+  kFixLatitude,     ///< measurement frames (measurement_wire.hpp): latitude out of [-90, 90] deg
+  kFixLongitude,    ///< longitude out of [-180, 180] deg
+  kFixOrientation,  ///< a zero quaternion
+  kFixSigma,        ///< a sigma of zero
   kCount
 };
 
@@ -198,7 +202,11 @@ inline constexpr const char* kWireFieldNames[] = {"none",
                                                   "sv.x_m",
                                                   "sv.y_m",
                                                   "sv.site_radius_m",
-                                                  "recipient"};
+                                                  "recipient",
+                                                  "fix.latitude_deg",
+                                                  "fix.longitude_deg",
+                                                  "fix.orientation",
+                                                  "fix.sigma"};
 static_assert(sizeof(kWireStatusNames) / sizeof(kWireStatusNames[0]) == kWireStatusCount, "one name per WireStatus");
 static_assert(sizeof(kWireFieldNames) / sizeof(kWireFieldNames[0]) == static_cast<std::size_t>(WireField::kCount),
               "one name per WireField");

@@ -5,12 +5,12 @@
 /// docs/scenarios.md). Loading is strict: unknown keys and bad values are errors that name
 /// the key (config::ConfigError).
 
+#include "mobidock/comms/links.hpp"
 #include "mobidock/estimation/tauv_filter.hpp"
 #include "mobidock/geo/geodetic.hpp"
 #include "mobidock/guidance/docking_metric.hpp"
 #include "mobidock/guidance/wayline_guidance.hpp"
 #include "mobidock/planning/negotiation.hpp"
-#include "mobidock/protocol/lossy_link.hpp"
 #include "mobidock/protocol/machine.hpp"
 #include "mobidock/sim/current.hpp"
 #include "mobidock/sim/sensors.hpp"
@@ -32,7 +32,6 @@ struct SpeedProfile {
 /// like the paper's simulations (Sec. V) the trial then starts at the approach.
 struct ProtocolScenario {
   bool enabled = false;
-  protocol::LinkParams link;        ///< protocol.link: the in-memory acoustic link
   protocol::ProtocolParams params;  ///< timeouts, retries, failure_policy, max_restarts
   planning::NegotiationParams negotiation;  ///< expected_docking_time_s, time_margin, lead_in_m, clearance_m
   double tauv_turn_radius_m = 15.0;  ///< [m] the TAUV's tightest turn, sent with its request
@@ -50,13 +49,34 @@ struct RestrictionsScenario {
   std::vector<std::vector<std::pair<double, double>>> no_go;  ///< polygons (x, y) [m]
 };
 
-/// A scripted event: at t_s, party does action (docs/scenarios.md, "Protocol").
+/// A scripted event: at t_s, party does action (docs/scenarios.md, "Protocol"). link_down
+/// takes no party: it is an outage of the links (LinkOutage) from t_s for duration_s.
 struct ScriptedEvent {
   enum class Action { kCancel, kDeny, kLinkDown };
   double t_s = 0.0;
-  protocol::Party party = protocol::Party::kSv;
+  protocol::Party party = protocol::Party::kSv;  ///< cancel, deny: who acts
   Action action = Action::kCancel;
   double duration_s = 0.0;  ///< link_down: the outage lasts this long
+  comms::LinkKind link = comms::LinkKind::kCount;  ///< link_down: the link blocked (kCount: every link)
+};
+
+/// An outage: `link` (kCount: every link) is unavailable for t in [from_s, to_s).
+struct LinkOutage {
+  comms::LinkKind link = comms::LinkKind::kCount;
+  double from_s = 0.0;  ///< [s]
+  double to_s = 0.0;    ///< [s]
+};
+
+/// The links between the vessels in the trial (docs/comms.md, "In the trial"; the keys of
+/// docs/scenarios.md, "Links").
+struct LinksScenario {
+  comms::LinksParams params;  ///< links.acoustic, optical, tether, inductive: config/links.yaml's schema
+  /// links.telemetry_rate_hz.<kind>: the TAUV sends telemetry at this rate while its best link
+  /// to the DS is of that kind [Hz] (comms::RouterParams::telemetry_rate_hz).
+  std::array<double, comms::kLinkKindCount> telemetry_rate_hz{0.5, 5.0, 10.0, 10.0};
+  double beam_attenuation_per_m = 0.151;  ///< links.beam_attenuation_per_m: the water's optical c [1/m]
+  double acoustic_noise_excess_db = 0.0;  ///< links.acoustic_noise_excess_db [dB]
+  std::vector<LinkOutage> outages;        ///< links.outages
 };
 const char* toString(ScriptedEvent::Action a);
 
@@ -105,6 +125,7 @@ struct Scenario {
   double log_dt_s = 0.1;
   double abort_distance_m = 150.0;  ///< the DS giving up: farther than this from the TAUV
 
+  LinksScenario links;
   ProtocolScenario protocol;
   RestrictionsScenario restrictions;
   std::vector<ScriptedEvent> events;
@@ -114,6 +135,8 @@ struct Scenario {
   Status validate() const;
   /// The protocol, restrictions and events keys (part of validate()).
   Status validateProtocol() const;
+  /// The links keys (part of validate()).
+  Status validateLinks() const;
   /// [s] filter.history_s must exceed the largest fused sensor latency by this much:
   /// max(1 s, 2 control periods).
   double historyMargin() const;

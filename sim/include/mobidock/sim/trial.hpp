@@ -27,11 +27,18 @@
 /// connect, start) at t = 0. By default the protocol is disabled (DsOnboardParams::
 /// protocol_enabled = false): like the paper's simulations (Sec. V) the scenario starts at
 /// the approach. With scenario.protocol.enabled the trial also runs onboard::TauvOnboard and
-/// onboard::SvOnboard over a protocol::LossyLink seeded from the trial seed (docs/trials.md,
-/// "The protocol in the trial"): the TAUV asks for docking at t = 0, the DS's planner runs
+/// onboard::SvOnboard (docs/trials.md, "The protocol in the trial"): the TAUV asks for docking at t = 0, the DS's planner runs
 /// (DsOnboard::plan) between steps whenever planPending(), the DS approaches only in its
 /// machine's approach, the TAUV's autopilot follows TauvOnboard's path or loiter set-points,
 /// and the docking criterion gives the DS's machine kLatched.
+///
+/// Links (docs/comms.md, "In the trial"): the TAUV's telemetry, the SV's USBL fixes of the
+/// TAUV and every protocol message cross TrialLinks (the link models, one LinkRouter per
+/// vessel, the wire format, authenticated) over the vessels' true geometry; a vessel's
+/// onboard software gets only what arrived, authenticated and decoded. The TAUV sends its
+/// telemetry at the rate its router gives for the best link to the DS. The DS's own USBL,
+/// camera and navigation stay local (the MeasurementBus, each sensor's latency and loss);
+/// a telemetry or SV fix passes the bus first, its latency_s the vessel's own processing.
 /// The keep-clear limit's hulls are the boxes of the vehicles' URDF collision shapes (the DS
 /// a box, the TAUV a capsule along its x axis).
 
@@ -39,12 +46,12 @@
 #include "mobidock/onboard/ds_onboard.hpp"
 #include "mobidock/onboard/sv_onboard.hpp"
 #include "mobidock/onboard/tauv_onboard.hpp"
-#include "mobidock/protocol/lossy_link.hpp"
 #include "mobidock/sim/body.hpp"
 #include "mobidock/sim/contact.hpp"
 #include "mobidock/sim/scenario.hpp"
 #include "mobidock/sim/sensors.hpp"
 #include "mobidock/sim/tauv_autopilot.hpp"
+#include "mobidock/sim/trial_links.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -90,6 +97,12 @@ struct TrialSample {
   onboard::DsActivity activity = onboard::DsActivity::kOff;  ///< what the DS's onboard software did
   lifecycle::State lifecycle = lifecycle::State::kStopped;  ///< the DS module's lifecycle state
   protocol::State protocol = protocol::State::kIdle;        ///< the DS's protocol machine (kIdle: disabled)
+  /// The link of the last telemetry frame the DS received (kCount: none yet), the TAUV's
+  /// telemetry rate now [Hz], and frames delivered to the DS and rejected by any vessel so far.
+  comms::LinkKind telemetry_link = comms::LinkKind::kCount;
+  double telemetry_rate_hz = 0.0;
+  std::uint64_t telemetry_delivered = 0;
+  std::uint64_t frames_rejected = 0;
 };
 
 /// One state change of one party's protocol machine (from its TransitionEvents).
@@ -116,7 +129,11 @@ struct ProtocolResult {
   int latch_refused = 0;        ///< times the criterion held outside an agreed approach (no docking)
   int plans = 0, plans_failed = 0;  ///< DsOnboard::plan() calls, and those with no path
   int events_applied = 0;           ///< scripted events carried out
-  protocol::LinkCounters link{};
+  /// Protocol frames (one per message and recipient) handed to the routers, delivered to a
+  /// vessel's onboard software, and refused for want of a link (out of reach or an outage).
+  struct LinkCounts {
+    std::uint64_t sent = 0, delivered = 0, no_link = 0;
+  } link;
 };
 
 struct TrialResult {
@@ -145,6 +162,7 @@ struct TrialResult {
   double rel_rms_far_m = std::numeric_limits<double>::quiet_NaN();     ///< relative position, CGs > 25 m apart
   estimation::FilterCounters filter;
   ProtocolResult protocol;
+  TransportResult links;  ///< what crossed the links (docs/comms.md, "In the trial")
 };
 
 class Trial {
@@ -167,6 +185,9 @@ class Trial {
   const Scenario& scenario() const { return scenario_; }
   /// Where the DS CG sits in the TAUV frame when the interfaces coincide.
   const Vec3& dockOffset() const { return dock_offset_; }
+  /// The links between the vessels: their counters, and inject() for an adversary's frames.
+  TrialLinks& links() { return *links_; }
+  const TrialLinks& links() const { return *links_; }
 
  private:
   void finish(Outcome o, const std::string& reason);
@@ -176,6 +197,13 @@ class Trial {
   void protocolAfterDs(const onboard::DsOutputs& out);          // the others step; messages out
   void record(protocol::Party p, const protocol::TransitionEvent* e, std::size_t n);
   void finishProtocol();  // the protocol's part of result_ (at finish)
+  // The transport (docs/comms.md, "In the trial"): set-up, and per control period the link
+  // geometry, the bus's link-bound fixes onto the links, and the DS's deliveries.
+  void setUpLinks();
+  void linksGeometry(const geo::KinematicState& ds_true, const geo::KinematicState& tauv_true);
+  void toDs(const estimation::Measurement& m);  // a bus delivery: local sensor, or onto a link
+  void deliverToDs();
+  void deliverProtocol(protocol::Party self);  // to the TAUV's or SV's onboard software
   bool protocolEnded() const;  // the attempt ended rejected or aborted and every party rests
 
   Scenario scenario_;
@@ -191,7 +219,8 @@ class Trial {
   // software and the link between the three (null otherwise).
   std::unique_ptr<onboard::TauvOnboard> tauv_onboard_;
   std::unique_ptr<onboard::SvOnboard> sv_onboard_;
-  std::unique_ptr<protocol::LossyLink> link_;
+  std::unique_ptr<TrialLinks> links_;  // every trial (about 250 kB: on the heap)
+  TrialDelivery delivery_;
   std::vector<bool> event_done_;
   double sv_x_ = 0.0, sv_y_ = 0.0;
   protocol::Outcome end_outcome_ = protocol::Outcome::kNone;  // the first party's ended attempt

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file Wire frames for the two measurements that cross a link between vessels (docs/comms.md,
+/// "In the trial"): the TAUV's telemetry (its own navigation) to the DS, and the SV's USBL fix
+/// of the TAUV relayed to the DS. Sensors that need no link (the DS's own USBL, camera and
+/// navigation) never use them.
+///
+/// Same 12-byte frame header as the protocol's frames (wire.hpp: wire version, protocol
+/// version, type, sender, key id, length u16, frame counter u32, recipient), the same key, tag
+/// (HMAC-SHA-512-256 truncated to 16 bytes) and per-sender, per-recipient frame counter, so one
+/// replay window per sender covers both kinds of frame. Types 0x40 and 0x41 lie outside
+/// protocol::MsgType (1..15): decodeFrame refuses them as kBadType and decodeMeasurementFrame
+/// refuses protocol types, so neither decoder can read one kind as the other.
+///
+///   telemetry (type 0x40), body 36 bytes, frame 64 bytes (one acoustic frame):
+///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg] (about 11 mm, as MAVLink's
+///     GLOBAL_POSITION_INT); altitude i32 [mm]; orientation quaternion w, x, y, z i16
+///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [mm]; velocity_sigma u16
+///     [mm/s]; angle_sigma u16 [1e-5 rad]
+///   usbl fix (type 0x41), body 18 bytes, frame 46 bytes:
+///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg]; altitude i32 [mm];
+///     position_sigma u16 [mm]
+///
+/// Each resolution is far below the sensor's own noise (telemetry 0.5 m, 0.02 m/s, 0.005 rad;
+/// SV USBL 0.5 m plus 0.5 % of range): docs/comms.md states the comparison.
+///
+/// Real-time safety: both functions are noexcept, allocate nothing, read no clock; no loop.
+
+#include "mobidock/comms/wire.hpp"
+#include "mobidock/estimation/measurements.hpp"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace mobidock::comms {
+
+inline constexpr std::uint8_t kWireTypeTelemetry = 0x40;
+inline constexpr std::uint8_t kWireTypeUsblFix = 0x41;
+inline constexpr std::size_t kTelemetryBodyBytes = 36;
+inline constexpr std::size_t kUsblFixBodyBytes = 18;
+inline constexpr std::size_t kTelemetryFrameBytes = kFrameHeaderBytes + kTelemetryBodyBytes + kTagBytes;
+inline constexpr std::size_t kUsblFixFrameBytes = kFrameHeaderBytes + kUsblFixBodyBytes + kTagBytes;
+static_assert(kTelemetryFrameBytes == 64, "a telemetry frame fits one 64-byte acoustic frame");
+
+/// True if the frame's type byte (offset 2) is a measurement frame's (n >= 3).
+constexpr bool isMeasurementFrame(const std::uint8_t* in, std::size_t n) noexcept {
+  return in != nullptr && n >= 3 && (in[2] == kWireTypeTelemetry || in[2] == kWireTypeUsblFix);
+}
+
+/// A frame for `m` (kind kTelemetry or kUsblGeographic) from `sender` to `recipient`, with the
+/// given counter (> 0) and key. kBadType for another kind; kBadField naming the field that
+/// cannot be represented (stamp, latitude, longitude, orientation, a sigma).
+WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
+                                  std::uint32_t counter, std::uint8_t key_id, const WireKeyBytes& key,
+                                  std::uint8_t* out, std::size_t cap) noexcept;
+
+/// The inverse, as received by `self`: structure, tag (against `keys[0..key_count)`),
+/// recipient, then every field. `out` (t_arrival_s left 0) and `sender` are written only on
+/// success; the result's counter is the frame's once its header was read.
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                                  protocol::Party self, estimation::Measurement& out,
+                                  protocol::Party& sender) noexcept;
+
+}  // namespace mobidock::comms

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+/// @file The trial's transport between the DS, the TAUV and the SV (docs/comms.md, "In the
+/// trial"): the six link models of comms::LinkSet, one comms::LinkRouter per vessel, and the
+/// wire format (wire.hpp for protocol messages, measurement_wire.hpp for the TAUV's telemetry
+/// and the SV's USBL fixes), every frame sealed with the mission key and a frame counter per
+/// sender and recipient. The links see the world's true geometry (TrialLinks::update) and
+/// the scenario's outages; whatever a vessel receives has been authenticated and decoded, and
+/// only that reaches its onboard software.
+///
+/// Simulator code: configure() allocates; update, send*, next and inject allocate nothing.
+
+#include "mobidock/comms/link_router.hpp"
+#include "mobidock/comms/measurement_wire.hpp"
+#include "mobidock/protocol/machine.hpp"
+#include "mobidock/sim/scenario.hpp"
+
+#include <array>
+#include <cstdint>
+
+namespace mobidock::sim {
+
+/// Per link kind, over every vessel and every link of that kind (summary.json "links").
+struct LinkUse {
+  std::uint64_t sent_messages = 0, sent_bytes = 0;            ///< frames the routers put on it (re-sends included)
+  std::uint64_t delivered_messages = 0, delivered_bytes = 0;  ///< authentic, new, handed to a vessel
+  std::uint64_t dropped_messages = 0;  ///< lost (loss model), dropped in flight (went down), evicted
+  std::uint64_t rejected_messages = 0, rejected_bytes = 0;    ///< failed authentication or decoding
+};
+
+/// What crossed the links in a trial.
+struct TransportResult {
+  std::array<LinkUse, comms::kLinkKindCount> per_link{};
+  /// Per traffic: frames handed to a router, and delivered to the recipient's onboard software.
+  std::uint64_t telemetry_sent = 0, telemetry_delivered = 0;
+  std::uint64_t fixes_sent = 0, fixes_delivered = 0;      ///< the SV's USBL fixes
+  std::uint64_t protocol_sent = 0, protocol_delivered = 0;  ///< message-recipient pairs
+  std::uint64_t no_link = 0;  ///< sends that found no link up toward the recipient (out of reach, outage)
+  std::uint64_t protocol_no_link = 0;  ///< of them, protocol frames
+  std::uint64_t refused = 0;  ///< sends a link refused (queue full, too large)
+  std::uint64_t duplicates = 0, stale = 0, rejected = 0;  ///< the routers' drops on receive
+  std::uint64_t injected = 0;  ///< frames put on a link by inject()
+};
+
+/// One frame as a vessel receives it: authenticated, decoded, never seen before.
+struct TrialDelivery {
+  bool is_measurement = false;
+  estimation::Measurement fix;  ///< is_measurement: telemetry or an SV USBL fix (t_arrival_s set)
+  protocol::Message message;    ///< otherwise
+  protocol::Party sender = protocol::Party::kCount;
+  comms::LinkKind via = comms::LinkKind::kCount;
+  double sent_s = 0.0, arrival_s = 0.0;  ///< [s]
+};
+
+class TrialLinks {
+ public:
+  /// Set-up: the links of `s` seeded from `seed`; the mission key derived from `seed` (a
+  /// simulated key: docs/comms.md, "Authentication", says where a real one comes from).
+  Status configure(const LinksScenario& s, std::uint64_t seed);
+
+  /// The geometry for time `t_s`: the true positions (local ENU), docked, and the outages
+  /// active at t_s. Call once per control period before the sends and receives.
+  const comms::LinkGeometry& update(double t_s, const Vec3& ds, const Vec3& tauv, const Vec3& sv, bool docked) noexcept;
+
+  /// The TAUV's telemetry rate now, as its router says for its best link to the DS [Hz].
+  double telemetryRateHz() const noexcept;
+  /// The TAUV hands over a telemetry fix: sealed and sent if a telemetry frame is due at the
+  /// router's rate (one every 1 / telemetryRateHz() s of validity time), else dropped (the
+  /// TAUV sends only its newest solution). True if sent.
+  bool offerTelemetry(const estimation::Measurement& m, double t_s) noexcept;
+  /// The SV relays its USBL fix of the TAUV to the DS. True if a link took it.
+  bool sendFix(const estimation::Measurement& m, double t_s) noexcept;
+  /// A protocol message to each of its destinations, one frame per recipient.
+  void sendProtocol(const protocol::Outgoing& o, double t_s) noexcept;
+  /// The next frame that has reached `self` by `t_s`; false when none.
+  bool next(protocol::Party self, double t_s, TrialDelivery& out) noexcept;
+
+  /// An adversary's modem, or a corrupted transmission: puts `n` raw bytes on the link of
+  /// `kind` from `from` toward the link's other end, as a telemetry frame, at the last
+  /// update's time. The receiving router must reject anything not sealed with the key.
+  comms::LinkSendStatus inject(comms::LinkKind kind, protocol::Party from, protocol::Party to, const std::uint8_t* bytes,
+                               std::size_t n) noexcept;
+  /// The last telemetry frame sealed for the DS (its bytes, for a test that corrupts a copy).
+  const std::array<std::uint8_t, comms::kMaxFrameBytes>& lastTelemetryFrame(std::size_t& n) const noexcept {
+    n = last_telemetry_size_;
+    return last_telemetry_;
+  }
+
+  /// Frames queued or under way on every link (0: nothing left to deliver).
+  std::size_t inFlight() const noexcept;
+  /// The link of the last telemetry frame delivered to the DS (kCount: none yet).
+  comms::LinkKind lastTelemetryLink() const noexcept { return last_telemetry_link_; }
+  TransportResult result() const noexcept;
+  const comms::LinkRouter& router(protocol::Party p) const noexcept {
+    return routers_[static_cast<std::size_t>(p) % protocol::kPartyCount];
+  }
+
+ private:
+  bool route(protocol::Party from, protocol::Party to, const std::uint8_t* frame, std::size_t n, comms::TrafficClass cls,
+             double t_s) noexcept;
+  std::uint32_t nextCounter(protocol::Party from, protocol::Party to) noexcept;
+
+  LinksScenario scenario_;
+  comms::LinkSet set_;
+  std::array<comms::LinkRouter, protocol::kPartyCount> routers_{};
+  comms::WireKey key_{};
+  std::array<std::array<std::uint32_t, protocol::kPartyCount>, protocol::kPartyCount> counters_{};  ///< [from][to]
+  comms::LinkGeometry geometry_{};
+  double now_s_ = 0.0;
+  double next_telemetry_s_ = 0.0;  ///< validity time from which the next telemetry is due [s]
+  std::array<std::uint8_t, comms::kMaxFrameBytes> frame_{};
+  std::array<std::uint8_t, comms::kMaxFrameBytes> last_telemetry_{};
+  std::size_t last_telemetry_size_ = 0;
+  comms::RoutedFrame routed_{};
+  comms::LinkKind last_telemetry_link_ = comms::LinkKind::kCount;
+  TransportResult counts_{};
+};
+
+}  // namespace mobidock::sim

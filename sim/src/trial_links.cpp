@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/trial_links.hpp"
+
+#include <cmath>
+
+namespace mobidock::sim {
+
+using comms::LinkKind;
+using comms::TrafficClass;
+using protocol::Party;
+
+namespace {
+constexpr std::size_t idx(Party p) noexcept { return static_cast<std::size_t>(p) % protocol::kPartyCount; }
+constexpr std::size_t idx(LinkKind k) noexcept { return static_cast<std::size_t>(k) % comms::kLinkKindCount; }
+}  // namespace
+
+Status TrialLinks::configure(const LinksScenario& s, std::uint64_t seed) {
+  scenario_ = s;
+  if (Status st = set_.configure(s.params, seed); !st) return Status::invalid("links." + st.message());
+  // The simulated mission key: 32 bytes of splitmix64 from the trial seed (never a real key).
+  std::uint64_t state = seed ^ 0x6B65795F6D697373ULL;
+  key_.id = 1;
+  for (std::size_t w = 0; w < comms::kKeyBytes / 8; ++w) {
+    const std::uint64_t v = comms::splitmix64(state);
+    for (std::size_t b = 0; b < 8; ++b) key_.key[8 * w + b] = static_cast<std::uint8_t>(v >> (8 * b));
+  }
+  for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
+    comms::RouterParams rp;
+    rp.wire.self = static_cast<Party>(p);
+    rp.wire.keys[0] = key_;
+    rp.wire.key_count = 1;
+    rp.wire.tx_key_id = key_.id;
+    rp.telemetry_rate_hz = s.telemetry_rate_hz;
+    if (Status st = routers_[p].configure(rp, set_); !st) return Status::invalid("links." + st.message());
+  }
+  counters_ = {};
+  geometry_ = {};
+  now_s_ = 0.0;
+  next_telemetry_s_ = 0.0;
+  last_telemetry_size_ = 0;
+  last_telemetry_link_ = LinkKind::kCount;
+  counts_ = {};
+  return Status::ok();
+}
+
+const comms::LinkGeometry& TrialLinks::update(double t_s, const Vec3& ds, const Vec3& tauv, const Vec3& sv,
+                                              bool docked) noexcept {
+  now_s_ = t_s;
+  geometry_.position_local = {ds, tauv, sv};
+  geometry_.docked = docked;
+  geometry_.beam_attenuation_per_m = scenario_.beam_attenuation_per_m;
+  geometry_.acoustic_noise_excess_db = scenario_.acoustic_noise_excess_db;
+  geometry_.blocked = {};
+  for (const LinkOutage& o : scenario_.outages) {
+    if (!(t_s >= o.from_s && t_s < o.to_s)) continue;
+    if (o.link == LinkKind::kCount) geometry_.blocked.fill(true);
+    else geometry_.blocked[idx(o.link)] = true;
+  }
+  return geometry_;
+}
+
+double TrialLinks::telemetryRateHz() const noexcept {
+  return routers_[idx(Party::kTauv)].telemetryRateHz(Party::kDs, geometry_);
+}
+
+std::uint32_t TrialLinks::nextCounter(Party from, Party to) noexcept { return ++counters_[idx(from)][idx(to)]; }
+
+bool TrialLinks::route(Party from, Party to, const std::uint8_t* frame, std::size_t n, TrafficClass cls,
+                       double t_s) noexcept {
+  const comms::RouteResult r = routers_[idx(from)].send(to, frame, n, cls, t_s, geometry_);
+  if (r.ok()) return true;
+  ++(r.status == comms::LinkSendStatus::kUnavailable ? counts_.no_link : counts_.refused);
+  if (cls == TrafficClass::kProtocol && r.status == comms::LinkSendStatus::kUnavailable) ++counts_.protocol_no_link;
+  return false;
+}
+
+bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) noexcept {
+  const double rate = telemetryRateHz();
+  if (!(rate > 0.0)) {
+    ++counts_.no_link;  // no link to the DS at all: nothing to send on
+    return false;
+  }
+  if (m.t_valid_s + 1e-6 < next_telemetry_s_) return false;  // not due at this link's rate
+  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, nextCounter(Party::kTauv, Party::kDs),
+                                                            key_.id, key_.key, frame_.data(), frame_.size());
+  if (!w.ok()) {
+    ++counts_.refused;
+    return false;
+  }
+  next_telemetry_s_ = m.t_valid_s + 1.0 / rate;
+  last_telemetry_ = frame_;
+  last_telemetry_size_ = w.bytes;
+  ++counts_.telemetry_sent;
+  return route(Party::kTauv, Party::kDs, frame_.data(), w.bytes, TrafficClass::kTelemetry, t_s);
+}
+
+bool TrialLinks::sendFix(const estimation::Measurement& m, double t_s) noexcept {
+  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs),
+                                                            key_.id, key_.key, frame_.data(), frame_.size());
+  if (!w.ok()) {
+    ++counts_.refused;
+    return false;
+  }
+  ++counts_.fixes_sent;
+  return route(Party::kSv, Party::kDs, frame_.data(), w.bytes, TrafficClass::kTelemetry, t_s);
+}
+
+void TrialLinks::sendProtocol(const protocol::Outgoing& o, double t_s) noexcept {
+  const Party from = o.message.header.sender;
+  for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
+    const auto to = static_cast<Party>(p);
+    if (to == from || !o.to(to)) continue;
+    const comms::WireResult w =
+        comms::encodeFrame(o.message, to, nextCounter(from, to), key_.id, key_.key, frame_.data(), frame_.size());
+    if (!w.ok()) {
+      ++counts_.refused;
+      continue;
+    }
+    ++counts_.protocol_sent;
+    (void)route(from, to, frame_.data(), w.bytes, TrafficClass::kProtocol, t_s);
+  }
+}
+
+bool TrialLinks::next(Party self, double t_s, TrialDelivery& out) noexcept {
+  comms::LinkRouter& r = routers_[idx(self)];
+  // The router has authenticated the frame; decoding it again yields its content (a frame
+  // that failed here would be a defect of the two decoders, counted as rejected).
+  for (std::size_t guard = 0; guard < comms::LinkSet::kLinks * comms::kLinkSlots; ++guard) {
+    if (!r.poll(t_s, geometry_, routed_)) return false;
+    out.sender = routed_.sender;
+    out.via = routed_.via;
+    out.sent_s = routed_.sent_s;
+    out.arrival_s = routed_.arrival_s;
+    const comms::WireKey* keys = &key_;
+    if (comms::isMeasurementFrame(routed_.bytes.data(), routed_.size)) {
+      Party sender = Party::kCount;
+      if (!comms::decodeMeasurementFrame(routed_.bytes.data(), routed_.size, keys, 1, self, out.fix, sender).ok()) {
+        ++counts_.rejected;
+        continue;
+      }
+      out.is_measurement = true;
+      out.fix.t_arrival_s = routed_.arrival_s;
+      if (out.fix.kind == estimation::MeasurementKind::kTelemetry) {
+        ++counts_.telemetry_delivered;
+        if (self == Party::kDs) last_telemetry_link_ = routed_.via;
+      } else {
+        ++counts_.fixes_delivered;
+      }
+      return true;
+    }
+    if (!comms::decodeFrame(routed_.bytes.data(), routed_.size, keys, 1, self, out.message).ok()) {
+      ++counts_.rejected;
+      continue;
+    }
+    out.is_measurement = false;
+    ++counts_.protocol_delivered;
+    return true;
+  }
+  return false;
+}
+
+comms::LinkSendStatus TrialLinks::inject(LinkKind kind, Party from, Party to, const std::uint8_t* bytes,
+                                         std::size_t n) noexcept {
+  comms::Link* l = set_.find(kind, from, to);
+  if (l == nullptr) return comms::LinkSendStatus::kNotAnEnd;
+  const comms::LinkSendStatus s = l->send(from, bytes, n, TrafficClass::kTelemetry, now_s_, geometry_);
+  if (s == comms::LinkSendStatus::kQueued) ++counts_.injected;
+  return s;
+}
+
+std::size_t TrialLinks::inFlight() const noexcept {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < comms::LinkSet::kLinks; ++i) {
+    const comms::Link& l = set_.link(i);
+    for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
+      if (!l.isEnd(static_cast<Party>(p))) continue;
+      n += l.inFlightCount(static_cast<Party>(p)) + l.queuedCount(static_cast<Party>(p));
+    }
+  }
+  return n;
+}
+
+TransportResult TrialLinks::result() const noexcept {
+  TransportResult out = counts_;
+  for (const comms::LinkRouter& r : routers_) {
+    const comms::RouterStats& st = r.stats();
+    for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) {
+      LinkUse& u = out.per_link[k];
+      u.sent_messages += st.per_link[k].tx_messages;
+      u.sent_bytes += st.per_link[k].tx_bytes;
+      u.delivered_messages += st.per_link[k].rx_messages;
+      u.delivered_bytes += st.per_link[k].rx_bytes;
+      u.rejected_messages += st.per_link[k].rx_rejected;
+      u.rejected_bytes += st.per_link[k].rx_rejected_bytes;
+    }
+    out.duplicates += st.duplicates;
+    out.stale += st.stale;
+    out.rejected += st.rejected;
+  }
+  for (std::size_t i = 0; i < comms::LinkSet::kLinks; ++i) {
+    const comms::Link& l = set_.link(i);
+    for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
+      if (!l.isEnd(static_cast<Party>(p))) continue;
+      const comms::LinkCounters& c = l.counters(static_cast<Party>(p));
+      out.per_link[idx(l.kind())].dropped_messages += c.lost_messages + c.dropped_messages + c.evicted_messages;
+    }
+  }
+  return out;
+}
+
+}  // namespace mobidock::sim

@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/comms/measurement_wire.hpp"
+
+#include <sodium.h>
+
+#include <cmath>
+
+namespace mobidock::comms {
+namespace {
+
+using estimation::Measurement;
+using estimation::MeasurementKind;
+using protocol::Party;
+
+constexpr double kLatLonScale = 1e7;      // [1/deg]
+constexpr double kMmScale = 1000.0;       // [1/m], [1/(m/s)]
+constexpr double kQuatScale = 32767.0;    // [-]
+constexpr double kAngleSigmaScale = 1e5;  // [1/rad]
+
+WireResult fail(WireStatus s, WireField f = WireField::kNone) noexcept {
+  WireResult r;
+  r.status = s;
+  r.field = f;
+  return r;
+}
+
+// Little-endian writers and readers over the caller's buffer (sizes checked by the callers).
+void put16(std::uint8_t*& p, std::uint16_t v) noexcept {
+  *p++ = static_cast<std::uint8_t>(v);
+  *p++ = static_cast<std::uint8_t>(v >> 8);
+}
+void put32(std::uint8_t*& p, std::uint32_t v) noexcept {
+  for (int i = 0; i < 4; ++i) *p++ = static_cast<std::uint8_t>(v >> (8 * i));
+}
+std::uint16_t get16(const std::uint8_t*& p) noexcept {
+  const std::uint16_t v = static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+  p += 2;
+  return v;
+}
+std::uint32_t get32(const std::uint8_t*& p) noexcept {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p[i]) << (8 * i);
+  p += 4;
+  return v;
+}
+
+/// round(x * scale) if it lies in [lo, hi] (NaN fails), as the raw integer.
+bool quantize(double x, double scale, double lo, double hi, std::int64_t& raw) noexcept {
+  const double q = std::round(x * scale);
+  if (!(q >= lo && q <= hi)) return false;
+  raw = static_cast<std::int64_t>(q);
+  return true;
+}
+
+/// A failure that keeps the frame counter read from the header.
+WireResult withCounter(WireResult r, WireStatus s, WireField f = WireField::kNone) noexcept {
+  r.status = s;
+  r.field = f;
+  return r;
+}
+
+void tag16(const std::uint8_t* in, std::size_t n, const WireKeyBytes& key, std::uint8_t* out) noexcept {
+  unsigned char full[crypto_auth_hmacsha512256_BYTES];
+  crypto_auth_hmacsha512256(full, in, n, key.data());
+  for (std::size_t i = 0; i < kTagBytes; ++i) out[i] = full[i];
+  sodium_memzero(full, sizeof full);
+}
+
+}  // namespace
+
+WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
+                                  std::uint8_t key_id, const WireKeyBytes& key, std::uint8_t* out,
+                                  std::size_t cap) noexcept {
+  const bool telemetry = m.kind == MeasurementKind::kTelemetry;
+  if (!telemetry && m.kind != MeasurementKind::kUsblGeographic) return fail(WireStatus::kBadType);
+  const auto s = static_cast<std::uint8_t>(sender), to = static_cast<std::uint8_t>(recipient);
+  if (s >= protocol::kPartyCount) return fail(WireStatus::kBadField, WireField::kSender);
+  if (to >= protocol::kPartyCount || to == s) return fail(WireStatus::kBadField, WireField::kRecipient);
+  if (counter == 0) return fail(WireStatus::kBadField, WireField::kFrameCounter);
+  const std::size_t total = telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes;
+  if (out == nullptr || cap < total) return fail(WireStatus::kBufferTooSmall);
+
+  std::int64_t stamp = 0, lat = 0, lon = 0, alt = 0, pos_sigma = 0;
+  if (!quantize(m.t_valid_s, kMmScale, 0.0, 4294967295.0, stamp)) return fail(WireStatus::kBadField, WireField::kStamp);
+  if (!quantize(m.geodetic.latitude_deg, kLatLonScale, -90.0 * kLatLonScale, 90.0 * kLatLonScale, lat))
+    return fail(WireStatus::kBadField, WireField::kFixLatitude);
+  if (!quantize(m.geodetic.longitude_deg, kLatLonScale, -180.0 * kLatLonScale, 180.0 * kLatLonScale, lon))
+    return fail(WireStatus::kBadField, WireField::kFixLongitude);
+  if (!quantize(m.geodetic.altitude_m, kMmScale, -2147483648.0, 2147483647.0, alt))
+    return fail(WireStatus::kBadField, WireField::kTauvDepth);
+  if (!quantize(m.position_sigma_m, kMmScale, 1.0, 65535.0, pos_sigma))
+    return fail(WireStatus::kBadField, WireField::kFixSigma);
+  std::int64_t q[4] = {0, 0, 0, 0}, v[3] = {0, 0, 0}, vel_sigma = 0, ang_sigma = 0;
+  if (telemetry) {
+    const geo::Quat o = m.pose.orientation;
+    const double norm = o.norm();
+    if (!(norm > 1e-6) || !std::isfinite(norm)) return fail(WireStatus::kBadField, WireField::kFixOrientation);
+    const double c[4] = {o.w() / norm, o.x() / norm, o.y() / norm, o.z() / norm};
+    for (int i = 0; i < 4; ++i) (void)quantize(c[i], kQuatScale, -32767.0, 32767.0, q[i]);
+    for (int i = 0; i < 3; ++i)
+      if (!quantize(m.velocity[i], kMmScale, -32768.0, 32767.0, v[i]))
+        return fail(WireStatus::kBadField, WireField::kTauvSpeed);
+    if (!quantize(m.velocity_sigma_mps, kMmScale, 1.0, 65535.0, vel_sigma) ||
+        !quantize(m.angle_sigma_rad, kAngleSigmaScale, 1.0, 65535.0, ang_sigma))
+      return fail(WireStatus::kBadField, WireField::kFixSigma);
+  }
+
+  std::uint8_t* p = out;
+  *p++ = kWireVersion;
+  *p++ = protocol::kProtocolVersion;
+  *p++ = telemetry ? kWireTypeTelemetry : kWireTypeUsblFix;
+  *p++ = s;
+  *p++ = key_id;
+  put16(p, static_cast<std::uint16_t>(total));
+  put32(p, counter);
+  *p++ = to;
+  put32(p, static_cast<std::uint32_t>(stamp));
+  put32(p, static_cast<std::uint32_t>(static_cast<std::int32_t>(lat)));
+  put32(p, static_cast<std::uint32_t>(static_cast<std::int32_t>(lon)));
+  put32(p, static_cast<std::uint32_t>(static_cast<std::int32_t>(alt)));
+  if (telemetry) {
+    for (int i = 0; i < 4; ++i) put16(p, static_cast<std::uint16_t>(static_cast<std::int16_t>(q[i])));
+    for (int i = 0; i < 3; ++i) put16(p, static_cast<std::uint16_t>(static_cast<std::int16_t>(v[i])));
+    put16(p, static_cast<std::uint16_t>(pos_sigma));
+    put16(p, static_cast<std::uint16_t>(vel_sigma));
+    put16(p, static_cast<std::uint16_t>(ang_sigma));
+  } else {
+    put16(p, static_cast<std::uint16_t>(pos_sigma));
+  }
+  tag16(out, total - kTagBytes, key, p);
+  WireResult r;
+  r.bytes = total;
+  r.counter = counter;
+  return r;
+}
+
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                                  Party self, Measurement& out, Party& sender) noexcept {
+  if (in == nullptr || n < kFrameHeaderBytes) return fail(WireStatus::kTruncated);
+  const std::uint8_t* p = in;
+  const std::uint8_t wire_version = *p++, protocol_version = *p++, type = *p++, s = *p++, key_id = *p++;
+  const std::size_t length = get16(p);
+  const std::uint32_t counter = get32(p);
+  const std::uint8_t to = *p++;
+  if (wire_version != kWireVersion || protocol_version != protocol::kProtocolVersion) return fail(WireStatus::kBadVersion);
+  if (type != kWireTypeTelemetry && type != kWireTypeUsblFix) return fail(WireStatus::kBadType);
+  const bool telemetry = type == kWireTypeTelemetry;
+  if (s >= protocol::kPartyCount) return fail(WireStatus::kBadField, WireField::kSender);
+  if (length > n) return fail(WireStatus::kTruncated);
+  if (length != n || length != (telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes)) return fail(WireStatus::kBadLength);
+  const WireKeyBytes* key = nullptr;
+  for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i)
+    if (keys[i].id == key_id) key = &keys[i].key;
+  if (key == nullptr) return fail(WireStatus::kUnknownKey);
+  std::uint8_t expect[kTagBytes];
+  tag16(in, length - kTagBytes, *key, expect);
+  if (sodium_memcmp(expect, in + length - kTagBytes, kTagBytes) != 0) return fail(WireStatus::kBadMac);
+  WireResult r;
+  r.counter = counter;
+  if (counter == 0) return withCounter(r, WireStatus::kBadField, WireField::kFrameCounter);
+  if (to >= protocol::kPartyCount || to == s) return withCounter(r, WireStatus::kBadField, WireField::kRecipient);
+  if (static_cast<Party>(to) != self) return withCounter(r, WireStatus::kWrongRecipient);
+
+  Measurement m;
+  m.kind = telemetry ? MeasurementKind::kTelemetry : MeasurementKind::kUsblGeographic;
+  m.t_valid_s = get32(p) / kMmScale;
+  m.geodetic.latitude_deg = static_cast<std::int32_t>(get32(p)) / kLatLonScale;
+  m.geodetic.longitude_deg = static_cast<std::int32_t>(get32(p)) / kLatLonScale;
+  m.geodetic.altitude_m = static_cast<std::int32_t>(get32(p)) / kMmScale;
+  if (!(std::abs(m.geodetic.latitude_deg) <= 90.0))
+    return withCounter(r, WireStatus::kBadField, WireField::kFixLatitude);
+  if (!(std::abs(m.geodetic.longitude_deg) <= 180.0))
+    return withCounter(r, WireStatus::kBadField, WireField::kFixLongitude);
+  if (telemetry) {
+    double q[4];
+    for (double& c : q) c = static_cast<std::int16_t>(get16(p)) / kQuatScale;
+    const geo::Quat o(q[0], q[1], q[2], q[3]);
+    if (!(o.norm() > 0.5)) return withCounter(r, WireStatus::kBadField, WireField::kFixOrientation);
+    m.pose.orientation = o.normalized();
+    for (int i = 0; i < 3; ++i) m.velocity[i] = static_cast<std::int16_t>(get16(p)) / kMmScale;
+    m.position_sigma_m = get16(p) / kMmScale;
+    m.velocity_sigma_mps = get16(p) / kMmScale;
+    m.angle_sigma_rad = get16(p) / kAngleSigmaScale;
+    if (!(m.velocity_sigma_mps > 0.0 && m.angle_sigma_rad > 0.0))
+      return withCounter(r, WireStatus::kBadField, WireField::kFixSigma);
+  } else {
+    m.position_sigma_m = get16(p) / kMmScale;
+  }
+  if (!(m.position_sigma_m > 0.0)) return withCounter(r, WireStatus::kBadField, WireField::kFixSigma);
+  out = m;
+  sender = static_cast<Party>(s);
+  r.bytes = length;
+  return r;
+}
+
+}  // namespace mobidock::comms
