@@ -52,7 +52,8 @@ const comms::LinkGeometry& TrialLinks::update(double t_s, const Vec3& ds, const 
   geometry_.acoustic_noise_excess_db = scenario_.acoustic_noise_excess_db;
   geometry_.blocked = {};
   for (const LinkOutage& o : scenario_.outages) {
-    if (!(t_s >= o.from_s && t_s < o.to_s)) continue;
+    // The trial's clock is a sum of physics steps: 1e-9 s of slack, as its scripted events have.
+    if (!(t_s + 1e-9 >= o.from_s && t_s + 1e-9 < o.to_s)) continue;
     if (o.link == LinkKind::kCount) geometry_.blocked.fill(true);
     else geometry_.blocked[idx(o.link)] = true;
   }

@@ -76,7 +76,7 @@ TEST(ProtocolTrial, OpenWaterDocksAndTheDsWaitsForTheApproach) {
   EXPECT_EQ(r.protocol.final_state[0], State::kDocked);
   EXPECT_EQ(r.protocol.attempts, 1);
   EXPECT_EQ(r.protocol.plans, 1);
-  // The negotiation takes several message round trips over the 0.5-2 s link: approach begins
+  // The negotiation takes several message round trips (TAUV-SV acoustic, about 1 s a frame): approach begins
   // seconds in, and until then the DS holds station.
   EXPECT_GT(r.protocol.approach_at_s, 2.0);
   EXPECT_TRUE(b.reached_approach);
@@ -142,13 +142,24 @@ TEST(ProtocolTrial, CancelBySvDuringTheEscortAbortsThroughDisengageWithoutContac
   EXPECT_EQ(r.protocol.ended_by, Party::kSv);
   EXPECT_EQ(r.protocol.reason, protocol::Reason::kOperator);
   EXPECT_EQ(r.protocol.last_outcome, protocol::Outcome::kAborted);
-  // The cancel came in the approach (the escort), and every party went through disengage.
+  // The cancel came in the approach (the escort); the SV and the DS went through disengage.
+  // Over the links the SV's cancel reaches the DS by tether (milliseconds) and the TAUV
+  // acoustically (about a second), so the DS's disengaged, sent over the optical link, reaches
+  // the TAUV first: the TAUV ends its approach on it (rx_disengaged), no earlier than the cancel.
   EXPECT_LT(r.protocol.approach_at_s, t_cancel);
   for (const Party p : {Party::kDs, Party::kTauv, Party::kSv}) {
-    EXPECT_TRUE(visited(r.protocol, p, State::kDisengaging)) << protocol::toString(p);
-    EXPECT_GE(firstEntry(r.protocol, p, State::kDisengaging), t_cancel - 1e-9);
+    if (p != Party::kTauv) {
+      EXPECT_TRUE(visited(r.protocol, p, State::kDisengaging)) << protocol::toString(p);
+      EXPECT_GE(firstEntry(r.protocol, p, State::kDisengaging), t_cancel - 1e-9);
+    }
     EXPECT_TRUE(visited(r.protocol, p, State::kAborted)) << protocol::toString(p);
+    EXPECT_GE(firstEntry(r.protocol, p, State::kAborted), t_cancel - 1e-9) << protocol::toString(p);
   }
+  bool tauv_told = false;  // the TAUV left its approach on the cancel or on the DS's disengaged
+  for (const ProtocolTimelineEntry& e : r.protocol.timeline)
+    if (e.party == Party::kTauv && e.from == State::kApproach)
+      tauv_told = e.trigger == protocol::Trigger::kRxCancel || e.trigger == protocol::Trigger::kRxDisengaged;
+  EXPECT_TRUE(tauv_told);
   EXPECT_FALSE(visited(r.protocol, Party::kDs, State::kDocked));
   for (const State st : r.protocol.final_state) EXPECT_EQ(st, State::kAwaitOperator);
   // The DS's clearance (DisengageParams::clearance_m, 10 m) is kept after the cancel.
@@ -233,8 +244,6 @@ TEST(ProtocolKeys, LoadAllOfThem) {
   const Scenario s = parseScenario(std::string(kBase) +
                                        "protocol:\n"
                                        "  enabled: true\n"
-                                       "  link: {latency_min_s: 0.2, latency_max_s: 0.4, loss_probability: 0.3, "
-                                       "duplicate_probability: 0.1, max_consecutive_losses: 3}\n"
                                        "  failure_policy: loiter\n"
                                        "  max_restarts: 4\n"
                                        "  reply_timeout_s: 15\n"
@@ -250,11 +259,9 @@ TEST(ProtocolKeys, LoadAllOfThem) {
                                        "events:\n"
                                        "  - {t_s: 10, party: tauv, action: cancel}\n"
                                        "  - {t_s: 20, party: sv, action: deny}\n"
-                                       "  - {t_s: 30, party: ds, action: link_down, duration_s: 40}\n",
+                                       "  - {t_s: 30, action: link_down, duration_s: 40}\n",
                                    "t.yaml");
   EXPECT_TRUE(s.protocol.enabled);
-  EXPECT_EQ(s.protocol.link.latency_max_s, 0.4);
-  EXPECT_EQ(s.protocol.link.max_consecutive_losses, 3);
   EXPECT_EQ(s.protocol.params.failure_policy, protocol::FailurePolicy::kLoiter);
   EXPECT_EQ(s.protocol.params.max_restarts, 4);
   EXPECT_EQ(s.protocol.params.reply_timeout_s, 15.0);
@@ -268,7 +275,7 @@ TEST(ProtocolKeys, LoadAllOfThem) {
   EXPECT_EQ(s.restrictions.no_go[0].size(), 3u);
   ASSERT_EQ(s.events.size(), 3u);
   EXPECT_EQ(s.events[1].action, ScriptedEvent::Action::kDeny);
-  EXPECT_EQ(s.events[2].party, Party::kDs);
+  EXPECT_EQ(s.events[2].link, comms::LinkKind::kCount);
   EXPECT_EQ(s.events[2].duration_s, 40.0);
 }
 
@@ -277,15 +284,14 @@ TEST(ProtocolKeys, BadValuesNameTheKey) {
   const std::pair<std::string, std::string> cases[] = {
       {on + "  bogus: 1\n", "protocol.bogus"},
       {on + "  failure_policy: retry\n", "protocol.failure_policy"},
-      {on + "  link: {loss_probability: 1.5}\n", "protocol.link.loss_probability"},
-      {on + "  link: {latency_max_s: 1, latency_min_s: 2}\n", "protocol.link."},
+      {on + "  link: {loss_probability: 0.5}\n", "protocol.link"},
       {on + "restrictions: {tether_length_m: -1}\n", "restrictions.tether_length_m"},
       {on + "restrictions:\n  no_go: [{vertices: [{x: 0, y: 0}, {x: 1, y: 0}]}]\n", "restrictions.no_go[0].vertices"},
       {on + "restrictions:\n  no_go: [{vertices: [{x: 0}, {x: 1, y: 0}, {x: 1, y: 1}]}]\n", "restrictions.no_go[0].vertices[0].y"},
       {on + "events: [{t_s: 1, party: boat, action: cancel}]\n", "events[0].party"},
       {on + "events: [{t_s: 1, party: sv, action: sink}]\n", "events[0].action"},
       {on + "events: [{t_s: 1, party: ds, action: deny}]\n", "events[0].party"},
-      {on + "events: [{t_s: 1, party: sv, action: link_down}]\n", "events[0].duration_s"},
+      {on + "events: [{t_s: 1, action: link_down}]\n", "events[0].duration_s"},
       {on + "events: [{t_s: 300, party: sv, action: cancel}]\n", "events[0].t_s"},
       {std::string(kBase) + "events: [{t_s: 1, party: sv, action: cancel}]\n", "protocol.enabled"},
   };
@@ -400,11 +406,12 @@ TEST(ProtocolTrial, ALostLinkEndsTheAttemptAtTheLinkLostState) {
   EXPECT_EQ(r.contacts, 0);
   EXPECT_EQ(r.protocol.reason, protocol::Reason::kLinkLost);
   for (const State st : r.protocol.final_state) EXPECT_EQ(st, State::kLoiter);
-  EXPECT_GT(r.protocol.link.outage_lost, 0u);
+  EXPECT_GT(r.protocol.link.no_link, 0u);
   // Detected no sooner than link_lost_s after the link went down (the last message heard was
-  // sent before it), and not much later than that plus a heartbeat period and the latency.
+  // sent before it), and not much later than that plus a heartbeat period and the latency
+  // (an optical frame's, about 1 ms: the DS and TAUV are within its range).
   const double at = firstEntry(r.protocol, Party::kDs, State::kDisengaging);
-  EXPECT_GE(at, down_at + s.protocol.params.link_lost_s - s.protocol.params.heartbeat_period_s - s.protocol.link.latency_max_s);
+  EXPECT_GE(at, down_at + s.protocol.params.link_lost_s - s.protocol.params.heartbeat_period_s - 0.01);
   EXPECT_LE(at, down_at + s.protocol.params.link_lost_s + 1.0);
   EXPECT_TRUE(visited(r.protocol, Party::kDs, State::kDisengaging)) << "the DS backs away first";
 }
