@@ -294,7 +294,17 @@ void readLinksKeys(const MapReader& m, Scenario& s) {
   auto l = m.optionalChild("links");
   if (!l) return;
   LinksScenario& ls = s.links;
-  ls.params = config::loadLinksParams(*l);
+  try {
+    ls.params = config::loadLinksParams(*l);
+  } catch (const ConfigError& e) {
+    // links_yaml names the key within its file (acoustic.loss_near): give its scenario path.
+    std::string msg = e.what();
+    const std::string mark = "invalid link parameters: ";
+    const std::size_t at = msg.find(mark);
+    if (at == std::string::npos || msg.find("(line") != std::string::npos) throw;
+    const std::string rest = msg.substr(at + mark.size());
+    throw ConfigError(s.source + ": links." + rest + m.lineOfPath("links." + rest.substr(0, rest.find(' '))));
+  }
   if (auto r = l->optionalChild("telemetry_rate_hz")) {
     for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) r->read(comms::kLinkKindNames[k], ls.telemetry_rate_hz[k]);
   }
