@@ -14,6 +14,7 @@ using protocol::Party;
 
 constexpr double kLatLonScale = 1e7;      // [1/deg]
 constexpr double kMmScale = 1000.0;       // [1/m], [1/(m/s)]
+constexpr double kCmScale = 100.0;        // [1/m]: position sigmas, up to 655.35 m
 constexpr double kQuatScale = 32767.0;    // [-]
 constexpr double kAngleSigmaScale = 1e5;  // [1/rad]
 
@@ -88,7 +89,7 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     return fail(WireStatus::kBadField, WireField::kFixLongitude);
   if (!quantize(m.geodetic.altitude_m, kMmScale, -2147483648.0, 2147483647.0, alt))
     return fail(WireStatus::kBadField, WireField::kTauvDepth);
-  if (!quantize(m.position_sigma_m, kMmScale, 1.0, 65535.0, pos_sigma))
+  if (!quantize(m.position_sigma_m, kCmScale, 0.0, 65535.0, pos_sigma))
     return fail(WireStatus::kBadField, WireField::kFixSigma);
   std::int64_t q[4] = {0, 0, 0, 0}, v[3] = {0, 0, 0}, vel_sigma = 0, ang_sigma = 0;
   if (telemetry) {
@@ -100,8 +101,8 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     for (int i = 0; i < 3; ++i)
       if (!quantize(m.velocity[i], kMmScale, -32768.0, 32767.0, v[i]))
         return fail(WireStatus::kBadField, WireField::kTauvSpeed);
-    if (!quantize(m.velocity_sigma_mps, kMmScale, 1.0, 65535.0, vel_sigma) ||
-        !quantize(m.angle_sigma_rad, kAngleSigmaScale, 1.0, 65535.0, ang_sigma))
+    if (!quantize(m.velocity_sigma_mps, kMmScale, 0.0, 65535.0, vel_sigma) ||
+        !quantize(m.angle_sigma_rad, kAngleSigmaScale, 0.0, 65535.0, ang_sigma))
       return fail(WireStatus::kBadField, WireField::kFixSigma);
   }
 
@@ -178,15 +179,12 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
     if (!(o.norm() > 0.5)) return withCounter(r, WireStatus::kBadField, WireField::kFixOrientation);
     m.pose.orientation = o.normalized();
     for (int i = 0; i < 3; ++i) m.velocity[i] = static_cast<std::int16_t>(get16(p)) / kMmScale;
-    m.position_sigma_m = get16(p) / kMmScale;
+    m.position_sigma_m = get16(p) / kCmScale;
     m.velocity_sigma_mps = get16(p) / kMmScale;
     m.angle_sigma_rad = get16(p) / kAngleSigmaScale;
-    if (!(m.velocity_sigma_mps > 0.0 && m.angle_sigma_rad > 0.0))
-      return withCounter(r, WireStatus::kBadField, WireField::kFixSigma);
   } else {
-    m.position_sigma_m = get16(p) / kMmScale;
+    m.position_sigma_m = get16(p) / kCmScale;
   }
-  if (!(m.position_sigma_m > 0.0)) return withCounter(r, WireStatus::kBadField, WireField::kFixSigma);
   out = m;
   sender = static_cast<Party>(s);
   r.bytes = length;

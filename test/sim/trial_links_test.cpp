@@ -227,6 +227,68 @@ TEST(TrialLinks, ForgedAndCorruptedFramesAreRejectedCountedAndNeverReachTheDs) {
   EXPECT_EQ(r.links.telemetry_delivered, o.delivered_messages);
 }
 
+// The measurement frames (comms/measurement_wire.hpp): a round trip within half a step of each
+// field's resolution, every single-bit flip rejected, and neither decoder reads the other's.
+TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
+  comms::WireKeyBytes key{};
+  key.fill(0x11);
+  const comms::WireKey keys[] = {{7, key}};
+  estimation::Measurement m;
+  m.kind = estimation::MeasurementKind::kTelemetry;
+  m.t_valid_s = 123.4567;
+  m.geodetic = {53.50012345678, 8.10098765432, -20.12345};
+  m.pose.orientation = geo::quatFromRpy(0.01, -0.02, 1.2345);
+  m.velocity = Vec3(0.51234, -0.02049, 0.0031);
+  m.position_sigma_m = 0.5;
+  m.velocity_sigma_mps = 0.02;
+  m.angle_sigma_rad = 0.005;
+  std::array<std::uint8_t, comms::kMaxFrameBytes> buf{};
+  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, 9, 7, key, buf.data(), buf.size());
+  ASSERT_TRUE(w.ok());
+  ASSERT_EQ(w.bytes, 64u);
+  estimation::Measurement d;
+  Party sender = Party::kCount;
+  ASSERT_TRUE(comms::decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender).ok());
+  EXPECT_EQ(sender, Party::kTauv);
+  EXPECT_NEAR(d.t_valid_s, m.t_valid_s, 0.5e-3 + 1e-12);
+  EXPECT_NEAR(d.geodetic.latitude_deg, m.geodetic.latitude_deg, 0.5e-7 + 1e-12);
+  EXPECT_NEAR(d.geodetic.longitude_deg, m.geodetic.longitude_deg, 0.5e-7 + 1e-12);
+  EXPECT_NEAR(d.geodetic.altitude_m, m.geodetic.altitude_m, 0.5e-3 + 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(d.velocity[i], m.velocity[i], 0.5e-3 + 1e-12);
+  EXPECT_LT(d.pose.orientation.angularDistance(m.pose.orientation), 1e-4);  // 4 components at 1/32767
+  EXPECT_EQ(d.position_sigma_m, 0.5);
+  EXPECT_EQ(d.velocity_sigma_mps, 0.02);
+  EXPECT_NEAR(d.angle_sigma_rad, 0.005, 1e-12);
+  EXPECT_EQ(comms::decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kSv, d, sender).status,
+            comms::WireStatus::kWrongRecipient);
+  protocol::Message msg;
+  EXPECT_EQ(comms::decodeFrame(buf.data(), w.bytes, keys, 1, Party::kDs, msg).status, comms::WireStatus::kBadType);
+  int accepted = 0;
+  for (std::size_t bit = 0; bit < 8 * w.bytes; ++bit) {
+    auto f = buf;
+    f[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    accepted += comms::decodeMeasurementFrame(f.data(), w.bytes, keys, 1, Party::kDs, d, sender).ok();
+  }
+  EXPECT_EQ(accepted, 0);
+  // The SV's fix: 46 bytes; a protocol frame is not one.
+  estimation::Measurement fix;
+  fix.kind = estimation::MeasurementKind::kUsblGeographic;
+  fix.t_valid_s = 5.0;
+  fix.geodetic = {-33.9, 151.2, -35.0};
+  fix.position_sigma_m = 15.5;
+  const comms::WireResult wf = comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size());
+  ASSERT_TRUE(wf.ok());
+  EXPECT_EQ(wf.bytes, 46u);
+  ASSERT_TRUE(comms::decodeMeasurementFrame(buf.data(), wf.bytes, keys, 1, Party::kDs, d, sender).ok());
+  EXPECT_EQ(d.kind, estimation::MeasurementKind::kUsblGeographic);
+  EXPECT_EQ(d.position_sigma_m, 15.5);
+  EXPECT_EQ(comms::encodeMeasurementFrame(fix, Party::kSv, Party::kSv, 1, 7, key, buf.data(), buf.size()).field,
+            comms::WireField::kRecipient);
+  fix.geodetic.latitude_deg = 91.0;
+  EXPECT_EQ(comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size()).field,
+            comms::WireField::kFixLatitude);
+}
+
 std::string loadError(const std::string& yaml) {
   try {
     (void)parseScenario(yaml, "t.yaml");

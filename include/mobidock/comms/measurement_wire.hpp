@@ -16,11 +16,11 @@
 ///   telemetry (type 0x40), body 36 bytes, frame 64 bytes (one acoustic frame):
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg] (about 11 mm, as MAVLink's
 ///     GLOBAL_POSITION_INT); altitude i32 [mm]; orientation quaternion w, x, y, z i16
-///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [mm]; velocity_sigma u16
-///     [mm/s]; angle_sigma u16 [1e-5 rad]
+///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [cm]; velocity_sigma u16
+///     [mm/s]; angle_sigma u16 [1e-5 rad] (a sigma of 0, a perfect sensor, is carried as 0)
 ///   usbl fix (type 0x41), body 18 bytes, frame 46 bytes:
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg]; altitude i32 [mm];
-///     position_sigma u16 [mm]
+///     position_sigma u16 [cm]
 ///
 /// Each resolution is far below the sensor's own noise (telemetry 0.5 m, 0.02 m/s, 0.005 rad;
 /// SV USBL 0.5 m plus 0.5 % of range): docs/comms.md states the comparison.
@@ -50,7 +50,8 @@ constexpr bool isMeasurementFrame(const std::uint8_t* in, std::size_t n) noexcep
 
 /// A frame for `m` (kind kTelemetry or kUsblGeographic) from `sender` to `recipient`, with the
 /// given counter (> 0) and key. kBadType for another kind; kBadField naming the field that
-/// cannot be represented (stamp, latitude, longitude, orientation, a sigma).
+/// cannot be represented (stamp, latitude, longitude, altitude, orientation, a velocity, a
+/// sigma beyond its u16).
 WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
                                   std::uint32_t counter, std::uint8_t key_id, const WireKeyBytes& key,
                                   std::uint8_t* out, std::size_t cap) noexcept;

@@ -156,7 +156,7 @@ enum class WireField : std::uint8_t {
   kFixLatitude,     ///< measurement frames (measurement_wire.hpp): latitude out of [-90, 90] deg
   kFixLongitude,    ///< longitude out of [-180, 180] deg
   kFixOrientation,  ///< a zero quaternion
-  kFixSigma,        ///< a sigma of zero
+  kFixSigma,        ///< a sigma beyond its field's range
   kCount
 };
 
