@@ -54,8 +54,10 @@ const comms::LinkGeometry& TrialLinks::update(double t_s, const Vec3& ds, const 
   for (const LinkOutage& o : scenario_.outages) {
     // The trial's clock is a sum of physics steps: 1e-9 s of slack, as its scripted events have.
     if (!(t_s + 1e-9 >= o.from_s && t_s + 1e-9 < o.to_s)) continue;
-    if (o.link == LinkKind::kCount) geometry_.blocked.fill(true);
-    else geometry_.blocked[idx(o.link)] = true;
+    if (o.link == LinkKind::kCount)
+      geometry_.blocked.fill(true);
+    else
+      geometry_.blocked[idx(o.link)] = true;
   }
   return geometry_;
 }
@@ -82,8 +84,9 @@ bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) no
     return false;
   }
   if (m.t_valid_s + 1e-6 < next_telemetry_s_) return false;  // not due at this link's rate
-  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, nextCounter(Party::kTauv, Party::kDs),
-                                                            key_.id, key_.key, frame_.data(), frame_.size());
+  const comms::WireResult w =
+      comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, nextCounter(Party::kTauv, Party::kDs), key_.id,
+                                    key_.key, frame_.data(), frame_.size());
   if (!w.ok()) {
     ++counts_.refused;
     return false;
@@ -96,8 +99,8 @@ bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) no
 }
 
 bool TrialLinks::sendFix(const estimation::Measurement& m, double t_s) noexcept {
-  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs),
-                                                            key_.id, key_.key, frame_.data(), frame_.size());
+  const comms::WireResult w = comms::encodeMeasurementFrame(
+      m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs), key_.id, key_.key, frame_.data(), frame_.size());
   if (!w.ok()) {
     ++counts_.refused;
     return false;

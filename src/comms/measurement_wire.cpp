@@ -143,12 +143,14 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   const std::size_t length = get16(p);
   const std::uint32_t counter = get32(p);
   const std::uint8_t to = *p++;
-  if (wire_version != kWireVersion || protocol_version != protocol::kProtocolVersion) return fail(WireStatus::kBadVersion);
+  if (wire_version != kWireVersion || protocol_version != protocol::kProtocolVersion)
+    return fail(WireStatus::kBadVersion);
   if (type != kWireTypeTelemetry && type != kWireTypeUsblFix) return fail(WireStatus::kBadType);
   const bool telemetry = type == kWireTypeTelemetry;
   if (s >= protocol::kPartyCount) return fail(WireStatus::kBadField, WireField::kSender);
   if (length > n) return fail(WireStatus::kTruncated);
-  if (length != n || length != (telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes)) return fail(WireStatus::kBadLength);
+  if (length != n || length != (telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes))
+    return fail(WireStatus::kBadLength);
   const WireKeyBytes* key = nullptr;
   for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i)
     if (keys[i].id == key_id) key = &keys[i].key;

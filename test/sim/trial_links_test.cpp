@@ -201,9 +201,8 @@ TEST(TrialLinks, ForgedAndCorruptedFramesAreRejectedCountedAndNeverReachTheDs) {
                     .ok());
     auto flipped = real;
     flipped[20 + (i % 30)] ^= static_cast<std::uint8_t>(1u << (i % 8));
-    for (const auto& [bytes, len] : {std::pair<const std::uint8_t*, std::size_t>{buf.data(), n},
-                                     {flipped.data(), n},
-                                     {real.data(), n - 5}}) {
+    for (const auto& [bytes, len] :
+         {std::pair<const std::uint8_t*, std::size_t>{buf.data(), n}, {flipped.data(), n}, {real.data(), n - 5}}) {
       ASSERT_EQ(trial.links().inject(LinkKind::kOptical, Party::kTauv, Party::kDs, bytes, len),
                 comms::LinkSendStatus::kQueued);
       ++injected;
@@ -221,8 +220,8 @@ TEST(TrialLinks, ForgedAndCorruptedFramesAreRejectedCountedAndNeverReachTheDs) {
   EXPECT_EQ(r.links.per_link[k(LinkKind::kAcoustic)].rejected_messages, 0u);
   const int tel = static_cast<int>(estimation::MeasurementKind::kTelemetry);
   const auto& f = r.filter;
-  const std::uint64_t seen = f.fused[tel] + f.gated[tel] + f.too_old[tel] + f.non_finite[tel] + f.no_ds_pose[tel] +
-                             f.from_future[tel];
+  const std::uint64_t seen =
+      f.fused[tel] + f.gated[tel] + f.too_old[tel] + f.non_finite[tel] + f.no_ds_pose[tel] + f.from_future[tel];
   EXPECT_EQ(seen, r.links.telemetry_delivered);
   EXPECT_EQ(r.links.telemetry_delivered, o.delivered_messages);
 }
@@ -243,7 +242,8 @@ TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
   m.velocity_sigma_mps = 0.02;
   m.angle_sigma_rad = 0.005;
   std::array<std::uint8_t, comms::kMaxFrameBytes> buf{};
-  const comms::WireResult w = comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, 9, 7, key, buf.data(), buf.size());
+  const comms::WireResult w =
+      comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, 9, 7, key, buf.data(), buf.size());
   ASSERT_TRUE(w.ok());
   ASSERT_EQ(w.bytes, 64u);
   estimation::Measurement d;
@@ -276,7 +276,8 @@ TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
   fix.t_valid_s = 5.0;
   fix.geodetic = {-33.9, 151.2, -35.0};
   fix.position_sigma_m = 15.5;
-  const comms::WireResult wf = comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size());
+  const comms::WireResult wf =
+      comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size());
   ASSERT_TRUE(wf.ok());
   EXPECT_EQ(wf.bytes, 46u);
   ASSERT_TRUE(comms::decodeMeasurementFrame(buf.data(), wf.bytes, keys, 1, Party::kDs, d, sender).ok());

@@ -60,7 +60,6 @@ WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Pa
 /// recipient, then every field. `out` (t_arrival_s left 0) and `sender` are written only on
 /// success; the result's counter is the frame's once its header was read.
 WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
-                                  protocol::Party self, estimation::Measurement& out,
-                                  protocol::Party& sender) noexcept;
+                                  protocol::Party self, estimation::Measurement& out, protocol::Party& sender) noexcept;
 
 }  // namespace mobidock::comms

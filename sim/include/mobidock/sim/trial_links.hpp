@@ -26,7 +26,7 @@ struct LinkUse {
   std::uint64_t sent_messages = 0, sent_bytes = 0;            ///< frames the routers put on it (re-sends included)
   std::uint64_t delivered_messages = 0, delivered_bytes = 0;  ///< authentic, new, handed to a vessel
   std::uint64_t dropped_messages = 0;  ///< lost (loss model), dropped in flight (went down), evicted
-  std::uint64_t rejected_messages = 0, rejected_bytes = 0;    ///< failed authentication or decoding
+  std::uint64_t rejected_messages = 0, rejected_bytes = 0;  ///< failed authentication or decoding
 };
 
 /// What crossed the links in a trial.
@@ -34,13 +34,13 @@ struct TransportResult {
   std::array<LinkUse, comms::kLinkKindCount> per_link{};
   /// Per traffic: frames handed to a router, and delivered to the recipient's onboard software.
   std::uint64_t telemetry_sent = 0, telemetry_delivered = 0;
-  std::uint64_t fixes_sent = 0, fixes_delivered = 0;      ///< the SV's USBL fixes
+  std::uint64_t fixes_sent = 0, fixes_delivered = 0;        ///< the SV's USBL fixes
   std::uint64_t protocol_sent = 0, protocol_delivered = 0;  ///< message-recipient pairs
-  std::uint64_t no_link = 0;  ///< sends that found no link up toward the recipient (out of reach, outage)
+  std::uint64_t no_link = 0;           ///< sends that found no link up toward the recipient (out of reach, outage)
   std::uint64_t protocol_no_link = 0;  ///< of them, protocol frames
-  std::uint64_t refused = 0;  ///< sends a link refused (queue full, too large)
+  std::uint64_t refused = 0;           ///< sends a link refused (queue full, too large)
   std::uint64_t duplicates = 0, stale = 0, rejected = 0;  ///< the routers' drops on receive
-  std::uint64_t injected = 0;  ///< frames put on a link by inject()
+  std::uint64_t injected = 0;                             ///< frames put on a link by inject()
 };
 
 /// One frame as a vessel receives it: authenticated, decoded, never seen before.
@@ -79,8 +79,8 @@ class TrialLinks {
   /// An adversary's modem, or a corrupted transmission: puts `n` raw bytes on the link of
   /// `kind` from `from` toward the link's other end, as a telemetry frame, at the last
   /// update's time. The receiving router must reject anything not sealed with the key.
-  comms::LinkSendStatus inject(comms::LinkKind kind, protocol::Party from, protocol::Party to, const std::uint8_t* bytes,
-                               std::size_t n) noexcept;
+  comms::LinkSendStatus inject(comms::LinkKind kind, protocol::Party from, protocol::Party to,
+                               const std::uint8_t* bytes, std::size_t n) noexcept;
   /// The last telemetry frame sealed for the DS (its bytes, for a test that corrupts a copy).
   const std::array<std::uint8_t, comms::kMaxFrameBytes>& lastTelemetryFrame(std::size_t& n) const noexcept {
     n = last_telemetry_size_;
@@ -97,8 +97,8 @@ class TrialLinks {
   }
 
  private:
-  bool route(protocol::Party from, protocol::Party to, const std::uint8_t* frame, std::size_t n, comms::TrafficClass cls,
-             double t_s) noexcept;
+  bool route(protocol::Party from, protocol::Party to, const std::uint8_t* frame, std::size_t n,
+             comms::TrafficClass cls, double t_s) noexcept;
   std::uint32_t nextCounter(protocol::Party from, protocol::Party to) noexcept;
 
   LinksScenario scenario_;
