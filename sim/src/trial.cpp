@@ -380,7 +380,7 @@ bool Trial::protocolEnded() const {
   if (end_outcome_ == protocol::Outcome::kNone) return false;
   for (const protocol::Machine* m : {&ds_onboard_->machine(), &tauv_onboard_->machine(), &sv_onboard_->machine()})
     if (!protocol::isResting(m->state())) return false;
-  return links_->inFlight() == 0;
+  return links_->protocolInFlight() == 0;
 }
 
 void Trial::finishProtocol() {

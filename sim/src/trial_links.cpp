@@ -172,13 +172,18 @@ comms::LinkSendStatus TrialLinks::inject(LinkKind kind, Party from, Party to, co
   return s;
 }
 
-std::size_t TrialLinks::inFlight() const noexcept {
+std::size_t TrialLinks::protocolInFlight() const noexcept {
   std::size_t n = 0;
   for (std::size_t i = 0; i < comms::LinkSet::kLinks; ++i) {
     const comms::Link& l = set_.link(i);
     for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
       if (!l.isEnd(static_cast<Party>(p))) continue;
-      n += l.inFlightCount(static_cast<Party>(p)) + l.queuedCount(static_cast<Party>(p));
+      const auto from = static_cast<Party>(p);
+      n += l.queuedCount(from);
+      for (std::size_t i = 0; i < l.inFlightCount(from); ++i) {
+        const comms::LinkFrame* f = l.inFlight(from, i);
+        n += f != nullptr && f->cls == TrafficClass::kProtocol ? 1 : 0;
+      }
     }
   }
   return n;

@@ -87,8 +87,9 @@ class TrialLinks {
     return last_telemetry_;
   }
 
-  /// Frames queued or under way on every link (0: nothing left to deliver).
-  std::size_t inFlight() const noexcept;
+  /// Protocol frames under way on every link, and frames of any class still queued (0: no
+  /// protocol message left to deliver; telemetry in the air does not count).
+  std::size_t protocolInFlight() const noexcept;
   /// The link of the last telemetry frame delivered to the DS (kCount: none yet).
   comms::LinkKind lastTelemetryLink() const noexcept { return last_telemetry_link_; }
   TransportResult result() const noexcept;
