@@ -226,6 +226,49 @@ TEST(TrialLinks, ForgedAndCorruptedFramesAreRejectedCountedAndNeverReachTheDs) {
   EXPECT_EQ(r.links.telemetry_delivered, o.delivered_messages);
 }
 
+// A forged cancel (Sec. IV-B: an acoustic link is open to anyone with a modem): during the
+// approach of protocol/open_water.yaml, cancels sealed with another key, claiming to come from
+// the TAUV (optical, acoustic) and the SV (tether), are rejected on their links; the DS never
+// leaves its approach and docks.
+TEST(TrialLinks, AForgedCancelIsRejectedAndTheDsDocks) {
+  Trial trial(loadScenario(kDir + "protocol/open_water.yaml"), TrialOptions{});
+  while (trial.step() && !(trial.sample().protocol == protocol::State::kApproach && trial.sample().t_s > 40.0)) {
+  }
+  ASSERT_EQ(trial.sample().protocol, protocol::State::kApproach);
+  comms::WireKeyBytes wrong{};
+  wrong.fill(0xC3);
+  int injected = 0;
+  for (int i = 0; i < 10 && trial.step(); ++i) {
+    for (const auto& [kind, from] : {std::pair<LinkKind, Party>{LinkKind::kOptical, Party::kTauv},
+                                     {LinkKind::kAcoustic, Party::kTauv},
+                                     {LinkKind::kTether, Party::kSv}}) {
+      protocol::Message m;
+      m.header.sender = from;
+      m.header.seq = 1000u + static_cast<unsigned>(i);
+      m.header.attempt = 1;
+      m.header.stamp_s = trial.sample().t_s;
+      m.body = protocol::Cancel{protocol::Reason::kOperator};
+      std::array<std::uint8_t, comms::kMaxFrameBytes> buf{};
+      const comms::WireResult w =
+          comms::encodeFrame(m, Party::kDs, 5000u + static_cast<unsigned>(i), 1, wrong, buf.data(), buf.size());
+      ASSERT_TRUE(w.ok());
+      ASSERT_EQ(trial.links().inject(kind, from, Party::kDs, buf.data(), w.bytes), comms::LinkSendStatus::kQueued);
+      ++injected;
+    }
+  }
+  while (trial.step()) {
+  }
+  const TrialResult& r = trial.result();
+  EXPECT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  for (const ProtocolTimelineEntry& e : r.protocol.timeline)
+    EXPECT_NE(e.trigger, protocol::Trigger::kRxCancel) << protocol::toString(e.party) << " at " << e.t_s;
+  EXPECT_EQ(r.links.per_link[k(LinkKind::kTether)].rejected_messages, 10u);
+  EXPECT_GE(r.links.rejected, static_cast<std::uint64_t>(injected) - 2);  // optical and acoustic may lose one
+  EXPECT_LE(r.links.rejected, static_cast<std::uint64_t>(injected));
+  EXPECT_EQ(r.links.rejected, r.links.per_link[k(LinkKind::kOptical)].rejected_messages +
+                                  r.links.per_link[k(LinkKind::kAcoustic)].rejected_messages + 10u);
+}
+
 // The measurement frames (comms/measurement_wire.hpp): a round trip within half a step of each
 // field's resolution, every single-bit flip rejected, and neither decoder reads the other's.
 TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
