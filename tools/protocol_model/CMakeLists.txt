@@ -1,11 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
 # The docking protocol's Promela model, generated from the transition table, checked with spin.
 # Added from test/CMakeLists.txt. The generator is always built, so a trigger or guard added to
-# the table without a meaning in the model fails the build (its switches are exhaustive), and
-# protocol_model_parse checks that spin parses what it writes. The searches
-# (protocol_model_verify, protocol_model_defects) do not complete yet (docs/protocol_model.md):
-# they are registered only with -DMOBIDOCK_SPIN_SEARCH=ON. When spin or a C compiler is missing,
-# the registered tests fail with a message naming the package.
+# the table without a meaning in the model fails the build (its switches are exhaustive).
+# protocol_model_parse checks that spin parses what it writes, protocol_model_verify searches
+# every property exhaustively in each configuration of run_spin.cmake, protocol_model_defects
+# checks that each planted defect is caught by its property (docs/protocol_model.md). When spin
+# or a C compiler is missing, the tests fail with a message naming the package.
 add_executable(mobidock_promela promela_main.cpp promela_model.cpp)
 target_link_libraries(mobidock_promela PRIVATE mobidock::core)
 target_compile_options(mobidock_promela PRIVATE ${MOBIDOCK_WARNINGS})
@@ -18,12 +18,7 @@ if(NOT MOBIDOCK_SPIN)
     "spin is installed (launch_scripts/install_deps.sh)")
 endif()
 
-option(MOBIDOCK_SPIN_SEARCH "Register the spin searches of the protocol model (they do not complete yet)" OFF)
-set(modes parse)
-if(MOBIDOCK_SPIN_SEARCH)
-  list(APPEND modes verify defects)
-endif()
-foreach(mode IN LISTS modes)
+foreach(mode IN ITEMS parse verify defects)
   add_test(NAME protocol_model_${mode}
     COMMAND ${CMAKE_COMMAND}
       -DGENERATOR=$<TARGET_FILE:mobidock_promela> -DSPIN=${MOBIDOCK_SPIN} -DCC=${MOBIDOCK_PAN_CC}

@@ -211,21 +211,37 @@ class Writer {
     o_ << " *\n"
           " * Channels: one FIFO per (sender, receiver) pair. Over a whole run they lose at most\n"
           " * MAX_LOSS messages, duplicate at most MAX_DUP and move at most MAX_REORDER behind a\n"
-          " * later one of the same pair (messages of different senders interleave freely). The\n"
+          " * later one of the same pair (messages of different senders interleave freely); a send\n"
+          " * to a full channel is one of the losses, a resend or heartbeat identical to a copy\n"
+          " * still queued is not queued twice. The\n"
           " * bounds make the state space finite and let progress happen: with MAX_LOSS +\n"
           " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire at any moment\n"
-          " * they run (a reply may be late by any amount), so every abort path is explored too.\n"
+          " * run and nothing else in the system can move (the awaited message was lost, or nobody\n"
+          " * will send it), and at most MAX_LATE times while something still could (a reply or an\n"
+          " * event later than the timer), so the abort paths are explored too.\n"
           " * Environment: the TAUV asks for recovery at most MAX_STARTS times, any party cancels\n"
           " * at most MAX_CANCELS times in any state, the link is lost at most MAX_LINK_LOST times,\n"
           " * the operator at the SV acts at most MAX_OPERATOR times; the planner, the latch, the\n"
-          " * clearance, the TAUV's checks of modalities and trajectory and the SV's verdict on each\n"
-          " * message are free choices.\n"
+          " * clearance and the TAUV's checks of modalities and trajectory are free choices; the SV's\n"
+          " * verdicts, the failure policy and the link-lost state are fixed per run or free.\n"
           " */\n";
     o_ << "#define MAX_LOSS " << b_.max_loss << "\n#define MAX_DUP " << b_.max_dup << "\n#define MAX_REORDER "
        << b_.max_reorder << "\n#define MAX_RETRIES " << b_.max_retries << "\n#define MAX_RESTARTS "
        << b_.max_restarts << "\n#define MAX_STARTS " << b_.max_starts << "\n#define MAX_CANCELS "
        << b_.max_cancels << "\n#define MAX_LINK_LOST " << b_.max_link_lost << "\n#define MAX_OPERATOR "
-       << b_.max_operator << "\n#define CAP " << b_.channel_capacity << "\n#define MAXLOG " << b_.max_log << "\n\n";
+       << b_.max_operator << "\n#define MAX_LATE " << b_.max_late << "\n#define CAP " << b_.channel_capacity
+       << "\n#define MAXLOG " << b_.max_log << "\n";
+    // The SV's verdicts: a free choice per message (sv_rule 0) or one fixed rule per run.
+    const auto judged = judgedMessages(rows_);
+    const int n = static_cast<int>(judged.size());
+    std::string deny = "255", ask = "255";
+    if (b_.sv_rule >= 2 && b_.sv_rule <= 1 + n) deny = mName(judged[static_cast<std::size_t>(b_.sv_rule - 2)]);
+    if (b_.sv_rule >= 2 + n && b_.sv_rule <= 1 + 2 * n)
+      ask = mName(judged[static_cast<std::size_t>(b_.sv_rule - 2 - n)]);
+    o_ << "#define SV_FREE " << (b_.sv_rule == 0 ? 1 : 0) << "   /* sv_rule " << b_.sv_rule
+       << ": 0 free verdicts, 1 approve all, 1+k deny / 1+" << n << "+k ask about the k-th of:";
+    for (MsgType t : judged) o_ << " " << protocol::toString(t);
+    o_ << " */\n#define SV_DENY_MSG " << deny << "\n#define SV_ASK_MSG " << ask << "\n\n";
     for (int p = 0; p < kParties; ++p) o_ << "#define " << pName(static_cast<Party>(p)) << " " << p << "\n";
     for (std::size_t i = 0; i < protocol::kStateCount; ++i)
       o_ << "#define " << sName(static_cast<State>(i)) << " " << i << "\n";
@@ -237,13 +253,17 @@ class Writer {
       o_ << "#define A_" << upper(protocol::toString(static_cast<OperatorAction>(i))) << " " << i << "\n";
     o_ << "#define V_APPROVE 0\n#define V_DENY 1\n#define V_ASK 2\n"
           "#define F_REPORT 0\n#define F_RESTART 1\n#define F_LOITER 2\n#define L_LOITER 0\n#define L_AWAIT 1\n"
-          "#define FORCE_NONE 0\n#define FORCE_APPROVE 1\n#define FORCE_DENY 2\n\n";
+          "#define FORCE_NONE 0\n#define FORCE_APPROVE 1\n#define FORCE_DENY 2\n";
+    o_ << "#define POLICY " << b_.policy << "   /* 0 report, 1 restart, 2 loiter, 3 free */\n#define LINK_LOST_STATE "
+       << b_.link_lost_state << "   /* 0 loiter, 1 await operator, 2 free */\n";
+    o_ << "#define unacked (acked[1] < seq_out[0] || acked[2] < seq_out[0] || acked[3] < seq_out[1] || acked[5] < "
+          "seq_out[1] || acked[6] < seq_out[2] || acked[7] < seq_out[2])\n\n";
   }
 
   void globals() {
     o_ << "/* channel (s*3+d): type, seq, payload, ack (d's messages s has in order), attempt */\n"
           "chan ch[9] = [CAP] of { byte, byte, byte, byte, byte };\n"
-          "byte lost, dups, reord, starts, cancels, lls, ops;   /* budgets used */\n"
+          "byte lost, dups, reord, starts, cancels, lls, ops, late; /* budgets used */\n"
           "byte cfg_policy, cfg_linklost;                       /* failure policy, link-lost state */\n"
           "byte st[3];            /* protocol state of each party */\n"
           "bool tmr[3];           /* the state's timer runs */\n"
@@ -269,10 +289,19 @@ class Writer {
 
   void channelInlines() {
     // Inline parameters are substituted as text: their names must not occur in the arguments.
-    o_ << "/* One copy onto channel xc; the receiving side loses or duplicates it (P_* receive). */\n"
+    o_ << "/* One copy onto channel xc; the receiving side loses or duplicates it (P_* receive). An\n"
+          "   identical copy still queued (a resend, a heartbeat) is not queued twice; a full channel\n"
+          "   loses the message, within the loss budget (beyond it: a bound of the model). */\n"
           "inline xmit(xc, xt, xq, xp, xk, xa) {\n"
-          "  assert(nfull(ch[xc]));\n"
-          "  ch[xc]!xt,xq,xp,xk,xa\n"
+          "  if\n"
+          "  :: ch[xc]??[eval(xt),eval(xq),eval(xp),eval(xk),eval(xa)] -> skip\n"
+          "  :: !ch[xc]??[eval(xt),eval(xq),eval(xp),eval(xk),eval(xa)] ->\n"
+          "     if\n"
+          "     :: nfull(ch[xc]) -> ch[xc]!xt,xq,xp,xk,xa\n"
+          "     :: full(ch[xc]) && lost < MAX_LOSS -> lost++\n"
+          "     :: full(ch[xc]) && lost >= MAX_LOSS -> assert(nfull(ch[xc])) /* beyond the loss budget: a bound of the model */\n"
+          "     fi\n"
+          "  fi\n"
           "}\n"
           "/* A sequenced message from sa_me to both others (Dest kOthers), kept for resends. */\n"
           "inline send_all(sa_me, sa_t, sa_p) {\n"
@@ -377,6 +406,18 @@ class Writer {
       o_ << ind << "retries[" << m << "]++; resend_all(" << m << "); tmr[" << m << "] = true;\n";
     if (r.effect == Effect::kHold)
       o_ << ind << "svh = true; svh_t = mt; svh_s = ms; svh_q = mq; svh_p = mp; svh_a = mat;\n";
+    // Exhaustive: a new Effect does not compile until the model gives it a meaning.
+    switch (r.effect) {
+      case Effect::kNone:
+      case Effect::kResend:
+      case Effect::kNewAttempt:
+      case Effect::kHold:
+      case Effect::kDecideHeldApprove:
+      case Effect::kDecideHeldDeny:
+      case Effect::kDecideHeldTimeout: break;  // written above and below, in the engine's order
+      case Effect::kOutcomeRejected: o_ << ind << "outcome[" << m << "] = O_REJECTED;\n"; break;
+      case Effect::kCount: break;
+    }
     o_ << ind << "st[" << m << "] = " << sName(r.to) << ";\n";
     if (r.to != r.from) {
       o_ << ind << "clear_gh(" << me * 3 << "); clear_gh(" << me * 3 + 1 << "); clear_gh(" << me * 3 + 2 << ");\n";
@@ -441,7 +482,10 @@ class Writer {
     if (verdict)
       o_ << ind << "if\n" << ind << ":: forced == FORCE_APPROVE -> verdict = V_APPROVE\n" << ind
          << ":: forced == FORCE_DENY -> verdict = V_DENY\n" << ind
-         << ":: forced == FORCE_NONE -> if :: verdict = V_APPROVE :: verdict = V_DENY :: verdict = V_ASK fi\n"
+         << ":: forced == FORCE_NONE && SV_FREE -> if :: verdict = V_APPROVE :: verdict = V_DENY :: verdict = V_ASK fi\n"
+         << ind << ":: forced == FORCE_NONE && !SV_FREE && mt == SV_DENY_MSG -> verdict = V_DENY\n" << ind
+         << ":: forced == FORCE_NONE && !SV_FREE && mt == SV_ASK_MSG -> verdict = V_ASK\n" << ind
+         << ":: forced == FORCE_NONE && !SV_FREE && mt != SV_DENY_MSG && mt != SV_ASK_MSG -> verdict = V_APPROVE\n"
          << ind << "fi;\n";
   }
 
@@ -560,7 +604,8 @@ class Writer {
        << "          fi\n"
        << "       fi; scrub() }\n";
     for (const std::string& c : {a, b})
-      o_ << "  :: atomic { reord < MAX_REORDER && len(ch[" << c << "]) > 1 -> reord++; ch[" << c
+      // Only between this party's steps: the move uses the fields a pending message keeps.
+      o_ << "  :: atomic { " << idle << " && reord < MAX_REORDER && len(ch[" << c << "]) > 1 -> reord++; ch[" << c
          << "]?mt,mq,mp,mk,mat; ch[" << c << "]!mt,mq,mp,mk,mat; scrub() } /* reorder */\n";
     // The engine's acknowledgement heartbeat (ack_due): after a duplicate, and on coming to rest.
     o_ << "  :: atomic { " << quiet_in << " && ack_due -> ack_due = false;\n"
@@ -590,16 +635,36 @@ class Writer {
             break;
           default: break;
         }
-        o_ << "  :: atomic { " << enable << " -> " << consume << "mt = " << mName(MsgType::kNone)
-           << "; ms = " << m << "; mq = 0; mp = 0; mat = attempt[" << m << "];\n";
-        const auto rs = rowsOf(p, st, t);
-        choices(rs, "       ");
-        bool stop = false;
-        chain(rs, 0, "       ", stop);
-        o_ << "       ; scrub()\n     }\n";
+        // A timer fires when nothing else in the whole system can move (spin's timeout: the
+        // awaited message is lost, or no party will send it) and every resend is done (resends
+        // come every resend_min_interval_s, shorter than every timeout), and at most MAX_LATE
+        // times while something still could (a reply, a resend or an event later than the timer).
+        std::vector<std::pair<std::string, std::string>> variants;
+        if (kind == TriggerKind::kTimeout) {
+          variants.push_back({enable + " && timeout && !unacked", consume});
+          if (b_.max_late > 0) variants.push_back({enable + " && late < MAX_LATE", consume + "late++; "});
+        } else {
+          variants.push_back({enable, consume});
+        }
+        for (const auto& v : variants) {
+          o_ << "  :: atomic { " << v.first << " -> " << v.second << "mt = " << mName(MsgType::kNone)
+             << "; ms = " << m << "; mq = 0; mp = 0; mat = attempt[" << m << "];\n";
+          const auto rs = rowsOf(p, st, t);
+          choices(rs, "       ");
+          bool stop = false;
+          chain(rs, 0, "       ", stop);
+          o_ << "       ; scrub()\n     }\n";
+        }
       }
     }
-    o_ << "  :: timeout -> break /* nothing anywhere can move */\n"
+    // The engine resends what is unacknowledged every resend_min_interval_s, whatever the
+    // table does (docs/protocol.md, "Over a lossy link"). The model resends when nothing else
+    // can move (a copy was lost or dropped early); resends racing other messages are the
+    // channels' duplicates. A resting party resends until acknowledged (the engine stops
+    // link_lost_s after coming to rest).
+    o_ << "  :: atomic { " << quiet_in << " && timeout && (acked[" << me * 3 + from[0] << "] < seq_out[" << m
+       << "] || acked[" << me * 3 + from[1] << "] < seq_out[" << m << "]) -> resend_all(" << m << "); scrub() }\n";
+    o_ << "  :: timeout && !tmr[0] && !tmr[1] && !tmr[2] && !unacked -> break /* nothing anywhere can move */\n"
        << "  od;\n"
        << "  fin[" << m << "] = true;\n"
        << "  assert(" << restingExpr("st[" + m + "]") << ") /* stopped only where it may rest */\n"
@@ -608,8 +673,12 @@ class Writer {
 
   void initAndProperties() {
     o_ << "init {\n  atomic {\n"
-          "    if :: cfg_policy = F_REPORT :: cfg_policy = F_RESTART :: cfg_policy = F_LOITER fi;\n"
-          "    if :: cfg_linklost = L_LOITER :: cfg_linklost = L_AWAIT fi;\n"
+          "    if :: POLICY < 3 -> cfg_policy = POLICY\n"
+          "    :: POLICY == 3 -> if :: cfg_policy = F_REPORT :: cfg_policy = F_RESTART :: cfg_policy = F_LOITER fi\n"
+          "    fi;\n"
+          "    if :: LINK_LOST_STATE < 2 -> cfg_linklost = LINK_LOST_STATE\n"
+          "    :: LINK_LOST_STATE == 2 -> if :: cfg_linklost = L_LOITER :: cfg_linklost = L_AWAIT fi\n"
+          "    fi;\n"
           "    appr[0] = 255; appr[1] = 255; appr[2] = 255; appr[3] = 255; appr[4] = 255;\n"
           "    appr[5] = 255; appr[6] = 255; appr[7] = 255; appr[8] = 255;\n"
           "    run P_DS(); run P_TAUV(); run P_SV()\n  }\n}\n\n";
@@ -621,7 +690,8 @@ class Writer {
        << sName(State::kApproach) << ") -> sv_ok_ack) }\n"
           "ltl docked_only_after_approach { [] ((st[DS] != " << sName(State::kDocked) << " || was_app[DS]) && (st[TAUV] != "
        << sName(State::kDocked) << " || was_app[TAUV]) && (st[SV] != " << sName(State::kDocked) << " || was_app[SV])) }\n"
-          "ltl cancel_reaches_disengage { [] (cancelled -> <> (ds_backed || !ds_active_at_cancel)) }\n";
+          "ltl cancel_reaches_disengage { [] (cancelled -> <> (ds_backed || !ds_active_at_cancel || outcome[DS] == "
+          "O_REJECTED)) }\n";
   }
 };
 
@@ -633,10 +703,25 @@ std::vector<std::pair<const char*, int ModelBounds::*>> boundFields() {
           {"max_reorder", &ModelBounds::max_reorder},   {"max_retries", &ModelBounds::max_retries},
           {"max_restarts", &ModelBounds::max_restarts}, {"max_starts", &ModelBounds::max_starts},
           {"max_cancels", &ModelBounds::max_cancels},   {"max_link_lost", &ModelBounds::max_link_lost},
-          {"max_operator", &ModelBounds::max_operator}, {"channel_capacity", &ModelBounds::channel_capacity},
+          {"max_operator", &ModelBounds::max_operator}, {"max_late", &ModelBounds::max_late},
+          {"sv_rule", &ModelBounds::sv_rule},           {"policy", &ModelBounds::policy},
+          {"link_lost_state", &ModelBounds::link_lost_state}, {"channel_capacity", &ModelBounds::channel_capacity},
           {"max_log", &ModelBounds::max_log}};
 }
 }  // namespace
+
+std::vector<MsgType> judgedMessages(const std::vector<Transition>& rows) {
+  std::vector<MsgType> out;
+  for (std::size_t i = 0; i < protocol::kMsgTypeCount; ++i) {
+    const auto t = static_cast<MsgType>(i);
+    for (const Transition& r : rows)
+      if (usesVerdict(r.guard) && rxMessage(r.trigger) == t) {
+        out.push_back(t);
+        break;
+      }
+  }
+  return out;
+}
 
 bool setBound(ModelBounds& b, const std::string& assignment) {
   const auto eq = assignment.find('=');
@@ -671,7 +756,8 @@ const std::vector<Property>& properties() {
        "the DS or the TAUV is in approach only after the SV approved the TrajectoryAck of this attempt"},
       {"docked_only_after_approach", "ltl_safety", "a party is docked only after passing through approach"},
       {"cancel_reaches_disengage", "ltl_liveness",
-       "after a cancel, the DS (if it was in an attempt) eventually enters disengaging"},
+       "after a cancel, the DS (if it was in an attempt) eventually enters disengaging, unless a rejection "
+       "crossed the cancel (the attempt ends rejected before the DS moved; docs/protocol.md, crossings)"},
   };
   return kProps;
 }

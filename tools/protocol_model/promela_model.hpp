@@ -27,9 +27,18 @@ struct ModelBounds {
   int max_cancels = 1;    ///< local cancels (kCmdCancel), any party, any state
   int max_link_lost = 1;  ///< link-lost events (kLinkLost), any party, any state
   int max_operator = 2;   ///< operator commands at the SV (kOp*)
-  int channel_capacity = 6;  ///< messages one channel holds (a full channel is an assertion failure)
+  int max_late = 1;       ///< timeouts that fire while a message is still in flight (a late reply)
+  int sv_rule = 0;        ///< SV verdicts: 0 free choice per message, 1 approve all, 1+k deny the k-th
+                          ///< judged message type, 1+n+k ask the operator about it (n judged types)
+  int policy = 3;         ///< failure policy: 0 report, 1 restart, 2 loiter, 3 free choice
+  int link_lost_state = 2;   ///< link-lost safe state: 0 loiter, 1 await operator, 2 free choice
+  int channel_capacity = 6;  ///< messages one channel holds; a send to a full one is a loss (budget)
   int max_log = 12;          ///< sequenced messages one party sends in a run (more: assertion failure)
 };
+
+/// The message types the SV judges with its policy (rows guarded by kPolicy*), in MsgType
+/// order: sv_rule 1+k and 1+n+k name the k-th (1-based).
+std::vector<protocol::MsgType> judgedMessages(const std::vector<Transition>& rows);
 
 /// Sets one bound from "name=value" (names as the fields); false for an unknown name or a
 /// value outside 0..100.

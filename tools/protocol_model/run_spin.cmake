@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: Apache-2.0
 # cmake -P script: generate the Promela model of the docking protocol from the transition table
 # (mobidock_promela), compile spin's verifier for it and run every property check.
-#   MODE=verify   the model as generated: every check must end with "errors: 0" over a complete
-#                 search (no "max search depth too small", no "Search not completed").
-#   MODE=defects  for each defect the generator can plant, the model with that defect: the check
-#                 named for it must report at least one error, so the checks can fail.
-#   MODE=parse    the model, clean and with each defect, is valid Promela (spin -a only; the
-#                 suite runs this one while the searches do not complete, docs/protocol_model.md).
+#   MODE=verify   the model in each configuration below: every check must end with "errors: 0"
+#                 over a complete search (no "max search depth too small", no "Search not completed").
+#   MODE=defects  for each defect the generator can plant, the model with that defect in the base
+#                 configuration: the check named for it must report at least one error that is not
+#                 a bound of the model (full channel, outgrown send log), so the checks can fail.
+#   MODE=parse    the model, clean and with each defect, is valid Promela (spin -a only).
+# Each configuration is small enough to search exhaustively; together they cover every kind of
+# environment event (docs/protocol_model.md lists them with their figures).
 # Inputs: GENERATOR, SPIN, CC (paths; empty or *-NOTFOUND fails with a message), WORK_DIR, MODE,
 # DEPTH (pan's -m). Prints one line per check (states stored, depth, memory, time) and writes
 # them to WORK_DIR/results.txt.
@@ -31,6 +33,25 @@ endforeach()
 if(NOT DEPTH)
   set(DEPTH 100000)
 endif()
+# The base configuration: no loss, duplication, reordering, cancel, link loss, operator or late
+# timer; one retry per wait, no automatic restart, the SV approves everything, failure policy
+# report, link-lost state loiter. Each run adds one group of environment events to it.
+set(base_bounds --bound max_loss=0 --bound max_dup=0 --bound max_reorder=0 --bound max_cancels=0
+  --bound max_retries=1 --bound max_restarts=0 --bound max_starts=1 --bound max_operator=0 --bound max_link_lost=0
+  --bound max_late=0 --bound sv_rule=1 --bound policy=0 --bound link_lost_state=0)
+# name|bounds added to the base (sv_rule: 1+k denies, 6+k asks about the k-th of docking_request,
+# modalities, accept, trajectory, trajectory_ack; the generated model's header names them).
+set(configurations
+  "loss|--bound max_loss=1"
+  "late|--bound max_late=1"
+  "linklost|--bound max_link_lost=1"
+  "dup_reorder|--bound max_dup=1 --bound max_reorder=1"
+  "cancel|--bound max_cancels=1"
+  "ask_operator_restart|--bound sv_rule=7 --bound max_operator=2 --bound policy=1 --bound max_restarts=1 --bound link_lost_state=1"
+  "deny_loiter|--bound sv_rule=6 --bound policy=2")
+if(CONFIGS)
+  set(configurations ${CONFIGS})
+endif()
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
 
@@ -43,17 +64,21 @@ function(generate out_var)
   set(${out_var} "${out}" PARENT_SCOPE)
 endfunction()
 
-# spin -a and two verifiers in dir: pan_safety (no never claim: assertions and invalid end states,
+# spin -a and the verifiers in dir (ARGN: which; default both): pan_safety (no never claim: assertions and invalid end states,
 # i.e. deadlocks) and pan_ltl (the ltl blocks, one per run with -N).
 function(build_verifiers dir model_text)
+  set(variants ${ARGN})
+  if(NOT variants)
+    set(variants safety ltl)
+  endif()
   file(MAKE_DIRECTORY "${dir}")
   file(WRITE "${dir}/model.pml" "${model_text}")
   execute_process(COMMAND "${SPIN}" -a model.pml WORKING_DIRECTORY "${dir}" RESULT_VARIABLE rc
     OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(rc OR NOT EXISTS "${dir}/pan.c")
+  if(rc OR NOT EXISTS "${dir}/pan.c" OR out MATCHES "Error" OR err MATCHES "Error")
     message(FATAL_ERROR "spin -a ${dir}/model.pml failed (${rc}):\n${out}${err}")
   endif()
-  foreach(variant IN ITEMS safety ltl)
+  foreach(variant IN LISTS variants)
     # -O0: pan.c of this model is ~0.5 MB of one function; gcc -O1 takes minutes on it.
     set(flags -O0 -w)
     if(variant STREQUAL "safety")
@@ -88,7 +113,7 @@ function(run_check dir name kind errors_out)
   endif()
   # A violation of the model's own bounds (a full channel, an outgrown send log) is not a
   # verdict on the protocol: count it as an incomplete search, never as the property failing.
-  if(out MATCHES "q_full" OR out MATCHES "seq_out\\[[0-9]\\]<")
+  if(out MATCHES "assertion violated[^\n]*q_full" OR out MATCHES "assertion violated[^\n]*seq_out\\[[0-9]\\]<")
     set(errors -1)
   endif()
   if(out MATCHES "max search depth too small" OR out MATCHES "Search not completed" OR out MATCHES "out of memory")
@@ -116,21 +141,31 @@ string(REGEX REPLACE "\n$" "" properties "${properties}")
 string(REPLACE "\n" ";" properties "${properties}")
 
 if(MODE STREQUAL "verify")
-  generate(model)
-  build_verifiers("${WORK_DIR}/clean" "${model}")
   set(failed "")
-  foreach(p IN LISTS properties)
-    string(REPLACE " " ";" p "${p}")
-    list(GET p 0 name)
-    list(GET p 1 kind)
-    run_check("${WORK_DIR}/clean" ${name} ${kind} errors)
-    if(NOT errors EQUAL 0)
-      list(APPEND failed "${name}")
-    endif()
+  foreach(c IN LISTS configurations)
+    string(FIND "${c}" "|" bar)
+    string(SUBSTRING "${c}" 0 ${bar} cname)
+    math(EXPR bar "${bar} + 1")
+    string(SUBSTRING "${c}" ${bar} -1 cbounds)
+    set(ctext "${cbounds}")
+    separate_arguments(cbounds)
+    generate(model ${base_bounds} ${cbounds})
+    message(STATUS "configuration ${cname}: base + ${ctext}")
+    file(APPEND "${WORK_DIR}/results.txt" "configuration ${cname}: base + ${ctext}\n")
+    build_verifiers("${WORK_DIR}/${cname}" "${model}")
+    foreach(p IN LISTS properties)
+      string(REPLACE " " ";" p "${p}")
+      list(GET p 0 name)
+      list(GET p 1 kind)
+      run_check("${WORK_DIR}/${cname}" ${name} ${kind} errors)
+      if(NOT errors EQUAL 0)
+        list(APPEND failed "${cname}:${name}")
+      endif()
+    endforeach()
   endforeach()
   if(failed)
     message(FATAL_ERROR "protocol model: checks failed or did not complete: ${failed} "
-      "(trails and output in ${WORK_DIR}/clean; replay with spin -t -p model.pml)")
+      "(trails and output in ${WORK_DIR}/<configuration>; replay with spin -t -p -N <property> model.pml)")
   endif()
 elseif(MODE STREQUAL "defects")
   generate(defects --list-defects)
@@ -155,8 +190,12 @@ elseif(MODE STREQUAL "defects")
     if(NOT kind)
       message(FATAL_ERROR "defect ${defect} names property ${property}, which --list-properties does not list")
     endif()
-    generate(model --defect ${defect})
-    build_verifiers("${WORK_DIR}/${defect}" "${model}")
+    generate(model ${base_bounds} --defect ${defect})
+    set(variants ltl)
+    if(kind STREQUAL "safety")
+      set(variants safety)
+    endif()
+    build_verifiers("${WORK_DIR}/${defect}" "${model}" ${variants})
     message(STATUS "defect ${defect}: expecting ${property} to fail")
     run_check("${WORK_DIR}/${defect}" ${property} ${kind} errors)
     if(NOT errors GREATER 0)
@@ -188,7 +227,7 @@ elseif(MODE STREQUAL "parse")
     file(WRITE "${WORK_DIR}/${v}/model.pml" "${model}")
     execute_process(COMMAND "${SPIN}" -a model.pml WORKING_DIRECTORY "${WORK_DIR}/${v}" RESULT_VARIABLE rc
       OUTPUT_VARIABLE out ERROR_VARIABLE err)
-    if(rc OR NOT EXISTS "${WORK_DIR}/${v}/pan.c")
+    if(rc OR NOT EXISTS "${WORK_DIR}/${v}/pan.c" OR out MATCHES "Error" OR err MATCHES "Error")
       message(FATAL_ERROR "spin -a on the generated model (${v}) failed (${rc}):\n${out}${err}")
     endif()
     message(STATUS "${v}: spin -a parsed the generated model")
