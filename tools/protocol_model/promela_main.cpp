@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // mobidock_promela: prints the Promela model of the docking protocol, generated from the
 // transition table (docs/protocol_model.md).
-//   mobidock_promela [--defect NAME] [--bound NAME=N]... [--out FILE]
-//                                                   the model (with a planted defect, other bounds)
+//   mobidock_promela [--defect NAME] [--bound NAME=N]... [--also [--bound NAME=N]...]... [--out FILE]
+//                                                   the model (with a planted defect, other bounds;
+//                                                   --also adds a configuration, from the defaults)
 //   mobidock_promela --list-properties              "name kind" per line
 //   mobidock_promela --list-defects                 "defect property" per line
 #include "promela_model.hpp"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   using namespace mobidock::protocol_model;
   std::string defect;
   std::string out;
-  ModelBounds bounds;
+  std::vector<ModelBounds> runs(1);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--list-properties") {
@@ -28,17 +29,22 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (a == "--bound" && i + 1 < argc) {
-      if (!setBound(bounds, argv[++i])) {
+      if (!setBound(runs.back(), argv[++i])) {
         std::cerr << "mobidock_promela: --bound wants NAME=INTEGER with NAME one of " << boundNames() << '\n';
         return 2;
       }
+      continue;
+    }
+    if (a == "--also") {
+      runs.emplace_back();
       continue;
     }
     if ((a == "--defect" || a == "--out") && i + 1 < argc) {
       (a == "--defect" ? defect : out) = argv[++i];
       continue;
     }
-    std::cerr << "usage: mobidock_promela [--defect NAME] [--bound NAME=N]... [--out FILE] | --list-properties | --list-defects\n"
+    std::cerr << "usage: mobidock_promela [--defect NAME] [--bound NAME=N]... [--also [--bound NAME=N]...]... [--out FILE] | "
+                 "--list-properties | --list-defects\n"
                  "unknown argument: "
               << a << '\n';
     return 2;
@@ -50,7 +56,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::string model;
-  if (!writeModel(rows, bounds, defect, model, error)) {
+  if (!writeModel(rows, runs, defect, model, error)) {
     std::cerr << "mobidock_promela: the table cannot be modelled: " << error << '\n';
     return 1;
   }

@@ -141,7 +141,8 @@ std::string guardExpr(Guard g, int me) {
 
 class Writer {
  public:
-  Writer(const std::vector<Transition>& rows, const ModelBounds& b) : rows_(rows), b_(b) {}
+  Writer(const std::vector<Transition>& rows, const std::vector<ModelBounds>& runs)
+      : rows_(rows), runs_(runs), b_(runs.front()) {}
 
   bool write(const std::string& defect, std::string& model, std::string& error) {
     if (!check(error)) return false;
@@ -161,7 +162,26 @@ class Writer {
 
  private:
   const std::vector<Transition>& rows_;
-  const ModelBounds& b_;
+  const std::vector<ModelBounds>& runs_;
+  const ModelBounds& b_;  ///< the first configuration (the only one, for a single run)
+
+  /// The per-configuration values the model reads, as (macro, Promela value).
+  std::vector<std::pair<std::string, std::string>> runValues(const ModelBounds& b) const {
+    const auto judged = judgedMessages(rows_);
+    const int n = static_cast<int>(judged.size());
+    std::string deny = "255", ask = "255";
+    if (b.sv_rule >= 2 && b.sv_rule <= 1 + n) deny = mName(judged[static_cast<std::size_t>(b.sv_rule - 2)]);
+    if (b.sv_rule >= 2 + n && b.sv_rule <= 1 + 2 * n) ask = mName(judged[static_cast<std::size_t>(b.sv_rule - 2 - n)]);
+    const auto v = [](int x) { return std::to_string(x); };
+    return {{"MAX_LOSS", v(b.max_loss)},         {"MAX_DUP", v(b.max_dup)},
+            {"MAX_REORDER", v(b.max_reorder)},   {"MAX_RETRIES", v(b.max_retries)},
+            {"MAX_RESTARTS", v(b.max_restarts)}, {"MAX_STARTS", v(b.max_starts)},
+            {"MAX_CANCELS", v(b.max_cancels)},   {"MAX_LINK_LOST", v(b.max_link_lost)},
+            {"MAX_OPERATOR", v(b.max_operator)}, {"MAX_LATE", v(b.max_late)},
+            {"SV_FREE", v(b.sv_rule == 0 ? 1 : 0)}, {"SV_DENY_MSG", deny},
+            {"SV_ASK_MSG", ask},                 {"POLICY", v(b.policy)},
+            {"LINK_LOST_STATE", v(b.link_lost_state)}};
+  }
   std::ostringstream o_;
   std::string error_;
 
@@ -225,23 +245,25 @@ class Writer {
           " * clearance and the TAUV's checks of modalities and trajectory are free choices; the SV's\n"
           " * verdicts, the failure policy and the link-lost state are fixed per run or free.\n"
           " */\n";
-    o_ << "#define MAX_LOSS " << b_.max_loss << "\n#define MAX_DUP " << b_.max_dup << "\n#define MAX_REORDER "
-       << b_.max_reorder << "\n#define MAX_RETRIES " << b_.max_retries << "\n#define MAX_RESTARTS "
-       << b_.max_restarts << "\n#define MAX_STARTS " << b_.max_starts << "\n#define MAX_CANCELS "
-       << b_.max_cancels << "\n#define MAX_LINK_LOST " << b_.max_link_lost << "\n#define MAX_OPERATOR "
-       << b_.max_operator << "\n#define MAX_LATE " << b_.max_late << "\n#define CAP " << b_.channel_capacity
-       << "\n#define MAXLOG " << b_.max_log << "\n";
-    // The SV's verdicts: a free choice per message (sv_rule 0) or one fixed rule per run.
+    // The environment's bounds, the SV's verdict rule (free per message, or one fixed rule),
+    // the failure policy and the link-lost state. With several configurations, init picks one
+    // (the state space is their union, searched by one verifier).
+    int cap = 0, log = 0;
+    for (const ModelBounds& r : runs_) {
+      cap = std::max(cap, r.channel_capacity);
+      log = std::max(log, r.max_log);
+    }
+    o_ << "#define CAP " << cap << "\n#define MAXLOG " << log << "\n";
     const auto judged = judgedMessages(rows_);
-    const int n = static_cast<int>(judged.size());
-    std::string deny = "255", ask = "255";
-    if (b_.sv_rule >= 2 && b_.sv_rule <= 1 + n) deny = mName(judged[static_cast<std::size_t>(b_.sv_rule - 2)]);
-    if (b_.sv_rule >= 2 + n && b_.sv_rule <= 1 + 2 * n)
-      ask = mName(judged[static_cast<std::size_t>(b_.sv_rule - 2 - n)]);
-    o_ << "#define SV_FREE " << (b_.sv_rule == 0 ? 1 : 0) << "   /* sv_rule " << b_.sv_rule
-       << ": 0 free verdicts, 1 approve all, 1+k deny / 1+" << n << "+k ask about the k-th of:";
+    o_ << "/* sv_rule: 0 free verdicts, 1 approve all, 1+k deny / 1+" << judged.size() << "+k ask about the k-th of:";
     for (MsgType t : judged) o_ << " " << protocol::toString(t);
-    o_ << " */\n#define SV_DENY_MSG " << deny << "\n#define SV_ASK_MSG " << ask << "\n\n";
+    o_ << " */\n";
+    if (runs_.size() == 1) {
+      for (const auto& kv : runValues(b_)) o_ << "#define " << kv.first << " " << kv.second << "\n";
+    } else {
+      for (const auto& kv : runValues(b_)) o_ << "#define " << kv.first << " c_" << kv.first << "\n";
+    }
+    o_ << "\n";
     for (int p = 0; p < kParties; ++p) o_ << "#define " << pName(static_cast<Party>(p)) << " " << p << "\n";
     for (std::size_t i = 0; i < protocol::kStateCount; ++i)
       o_ << "#define " << sName(static_cast<State>(i)) << " " << i << "\n";
@@ -254,13 +276,21 @@ class Writer {
     o_ << "#define V_APPROVE 0\n#define V_DENY 1\n#define V_ASK 2\n"
           "#define F_REPORT 0\n#define F_RESTART 1\n#define F_LOITER 2\n#define L_LOITER 0\n#define L_AWAIT 1\n"
           "#define FORCE_NONE 0\n#define FORCE_APPROVE 1\n#define FORCE_DENY 2\n";
-    o_ << "#define POLICY " << b_.policy << "   /* 0 report, 1 restart, 2 loiter, 3 free */\n#define LINK_LOST_STATE "
-       << b_.link_lost_state << "   /* 0 loiter, 1 await operator, 2 free */\n";
+    o_ << "/* POLICY 0 report, 1 restart, 2 loiter, 3 free; LINK_LOST_STATE 0 loiter, 1 await operator, 2 free */\n";
     o_ << "#define unacked (acked[1] < seq_out[0] || acked[2] < seq_out[0] || acked[3] < seq_out[1] || acked[5] < "
           "seq_out[1] || acked[6] < seq_out[2] || acked[7] < seq_out[2])\n\n";
   }
 
   void globals() {
+    if (runs_.size() > 1) {
+      o_ << "byte c_run;  /* which configuration this run searches */\nbyte";
+      bool first = true;
+      for (const auto& kv : runValues(b_)) {
+        o_ << (first ? " " : ", ") << "c_" << kv.first;
+        first = false;
+      }
+      o_ << ";\n";
+    }
     o_ << "/* channel (s*3+d): type, seq, payload, ack (d's messages s has in order), attempt */\n"
           "chan ch[9] = [CAP] of { byte, byte, byte, byte, byte };\n"
           "byte lost, dups, reord, starts, cancels, lls, ops, late; /* budgets used */\n"
@@ -642,7 +672,9 @@ class Writer {
         std::vector<std::pair<std::string, std::string>> variants;
         if (kind == TriggerKind::kTimeout) {
           variants.push_back({enable + " && timeout && !unacked", consume});
-          if (b_.max_late > 0) variants.push_back({enable + " && late < MAX_LATE", consume + "late++; "});
+          bool late = false;
+          for (const ModelBounds& r : runs_) late = late || r.max_late > 0;
+          if (late) variants.push_back({enable + " && late < MAX_LATE", consume + "late++; "});
         } else {
           variants.push_back({enable, consume});
         }
@@ -672,7 +704,17 @@ class Writer {
   }
 
   void initAndProperties() {
-    o_ << "init {\n  atomic {\n"
+    o_ << "init {\n  atomic {\n";
+    if (runs_.size() > 1) {
+      o_ << "    if\n";
+      for (std::size_t i = 0; i < runs_.size(); ++i) {
+        o_ << "    ::";
+        for (const auto& kv : runValues(runs_[i])) o_ << " c_" << kv.first << " = " << kv.second << ";";
+        o_ << " c_run = " << i << "\n";
+      }
+      o_ << "    fi;\n";
+    }
+    o_ << ""
           "    if :: POLICY < 3 -> cfg_policy = POLICY\n"
           "    :: POLICY == 3 -> if :: cfg_policy = F_REPORT :: cfg_policy = F_RESTART :: cfg_policy = F_LOITER fi\n"
           "    fi;\n"
@@ -772,7 +814,7 @@ const std::vector<Defect>& defects() {
        "DS latches from trajectory_sent instead of approach"},
       {"no_retry_limit", "no_deadlock", "DS trajectory_sent has no row for a timeout with the retries exhausted"},
       {"endless_request", "terminates",
-       "TAUV request_sent, retries exhausted: sends the request again and restarts its timer"},
+       "TAUV request_sent, retries exhausted: resends the request and restarts its wait (the count restarts)"},
       {"release_outcome_mismatch", "agreed_end", "TAUV releasing --rx_disengaged[peer_done]--> aborted"},
   };
   return kDefects;
@@ -804,11 +846,12 @@ bool tableRows(const std::string& defect, std::vector<Transition>& rows, std::st
     if (r) rows.erase(rows.begin() + (r - rows.data()));
   } else if (defect == "endless_request") {
     r = find(Party::kTauv, State::kRequestSent, Trigger::kTimeout, Guard::kRetriesExhausted);
-    if (r) {
+    if (r) {  // a retry that never runs out: resend, and restart the wait (which resets the count)
       r->to = State::kRequestSent;
-      r->send = MsgType::kDockingRequest;
-      r->dest = Dest::kOthers;
+      r->send = MsgType::kNone;
+      r->dest = Dest::kNone;
       r->timer = TimerOp::kReply;
+      r->effect = Effect::kResend;
     }
   } else if (defect == "release_outcome_mismatch") {
     r = find(Party::kTauv, State::kReleasing, Trigger::kRxDisengaged, Guard::kPeerDone);
@@ -826,9 +869,13 @@ bool tableRows(const std::string& defect, std::vector<Transition>& rows, std::st
   return true;
 }
 
-bool writeModel(const std::vector<Transition>& rows, const ModelBounds& bounds, const std::string& defect,
+bool writeModel(const std::vector<Transition>& rows, const std::vector<ModelBounds>& runs, const std::string& defect,
                 std::string& model, std::string& error) {
-  Writer w(rows, bounds);
+  if (runs.empty()) {
+    error = "no configuration";
+    return false;
+  }
+  Writer w(rows, runs);
   return w.write(defect, model, error);
 }
 

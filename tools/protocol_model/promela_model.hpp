@@ -68,8 +68,10 @@ const std::vector<Defect>& defects();
 /// Returns false (and leaves rows empty) for an unknown defect name or one whose row is missing.
 bool tableRows(const std::string& defect, std::vector<Transition>& rows, std::string& error);
 
-/// The Promela model of `rows`. Returns false with `error` set when a row cannot be expressed.
-bool writeModel(const std::vector<Transition>& rows, const ModelBounds& bounds, const std::string& defect,
+/// The Promela model of `rows` in the configurations `runs` (one or more; with several, the
+/// model's init picks one, so one search covers their union). Returns false with `error` set
+/// when a row cannot be expressed.
+bool writeModel(const std::vector<Transition>& rows, const std::vector<ModelBounds>& runs, const std::string& defect,
                 std::string& model, std::string& error);
 
 }  // namespace mobidock::protocol_model

@@ -3,8 +3,8 @@
 # (mobidock_promela), compile spin's verifier for it and run every property check.
 #   MODE=verify   the model in each configuration below: every check must end with "errors: 0"
 #                 over a complete search (no "max search depth too small", no "Search not completed").
-#   MODE=defects  for each defect the generator can plant, the model with that defect in the base
-#                 configuration: the check named for it must report at least one error that is not
+#   MODE=defects  for each defect the generator can plant, the model with that defect in the same
+#                 configurations: the check named for it must report at least one error that is not
 #                 a bound of the model (full channel, outgrown send log), so the checks can fail.
 #   MODE=parse    the model, clean and with each defect, is valid Promela (spin -a only).
 # Each configuration is small enough to search exhaustively; together they cover every kind of
@@ -140,32 +140,40 @@ generate(properties --list-properties)
 string(REGEX REPLACE "\n$" "" properties "${properties}")
 string(REPLACE "\n" ";" properties "${properties}")
 
+# One model whose init picks one of the configurations: one verifier build, and each search
+# covers the union of the configurations' state spaces (each one exhaustively).
+set(args "")
+foreach(c IN LISTS configurations)
+  string(FIND "${c}" "|" bar)
+  string(SUBSTRING "${c}" 0 ${bar} cname)
+  math(EXPR bar "${bar} + 1")
+  string(SUBSTRING "${c}" ${bar} -1 cbounds)
+  set(ctext "${cbounds}")
+  separate_arguments(cbounds)
+  if(args)
+    list(APPEND args --also)
+  endif()
+  list(APPEND args ${base_bounds} ${cbounds})
+  message(STATUS "configuration ${cname}: base + ${ctext}")
+  file(APPEND "${WORK_DIR}/results.txt" "configuration ${cname}: base + ${ctext}\n")
+endforeach()
+
 if(MODE STREQUAL "verify")
+  generate(model ${args})
+  build_verifiers("${WORK_DIR}/clean" "${model}")
   set(failed "")
-  foreach(c IN LISTS configurations)
-    string(FIND "${c}" "|" bar)
-    string(SUBSTRING "${c}" 0 ${bar} cname)
-    math(EXPR bar "${bar} + 1")
-    string(SUBSTRING "${c}" ${bar} -1 cbounds)
-    set(ctext "${cbounds}")
-    separate_arguments(cbounds)
-    generate(model ${base_bounds} ${cbounds})
-    message(STATUS "configuration ${cname}: base + ${ctext}")
-    file(APPEND "${WORK_DIR}/results.txt" "configuration ${cname}: base + ${ctext}\n")
-    build_verifiers("${WORK_DIR}/${cname}" "${model}")
-    foreach(p IN LISTS properties)
-      string(REPLACE " " ";" p "${p}")
-      list(GET p 0 name)
-      list(GET p 1 kind)
-      run_check("${WORK_DIR}/${cname}" ${name} ${kind} errors)
-      if(NOT errors EQUAL 0)
-        list(APPEND failed "${cname}:${name}")
-      endif()
-    endforeach()
+  foreach(p IN LISTS properties)
+    string(REPLACE " " ";" p "${p}")
+    list(GET p 0 name)
+    list(GET p 1 kind)
+    run_check("${WORK_DIR}/clean" ${name} ${kind} errors)
+    if(NOT errors EQUAL 0)
+      list(APPEND failed "${name}")
+    endif()
   endforeach()
   if(failed)
     message(FATAL_ERROR "protocol model: checks failed or did not complete: ${failed} "
-      "(trails and output in ${WORK_DIR}/<configuration>; replay with spin -t -p -N <property> model.pml)")
+      "(trails and output in ${WORK_DIR}/clean; replay with spin -t -p model.pml, c_run names the configuration)")
   endif()
 elseif(MODE STREQUAL "defects")
   generate(defects --list-defects)
@@ -190,7 +198,7 @@ elseif(MODE STREQUAL "defects")
     if(NOT kind)
       message(FATAL_ERROR "defect ${defect} names property ${property}, which --list-properties does not list")
     endif()
-    generate(model ${base_bounds} --defect ${defect})
+    generate(model ${args} --defect ${defect})
     set(variants ltl)
     if(kind STREQUAL "safety")
       set(variants safety)
