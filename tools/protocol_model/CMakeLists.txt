@@ -25,4 +25,10 @@ foreach(mode IN ITEMS parse verify defects)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/spin_${mode} -DMODE=${mode}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_spin.cmake)
   set_tests_properties(protocol_model_${mode} PROPERTIES TIMEOUT 600)
+  # The searches run pan, C that spin writes and run_spin.cmake compiles without the project's
+  # flags or sanitizers: the label lets the sanitizer stage of .ci/run skip them, as it would
+  # only repeat them (the generator still runs under the sanitizers, in protocol_model_parse).
+  if(NOT mode STREQUAL "parse")
+    set_tests_properties(protocol_model_${mode} PROPERTIES LABELS spin_search)
+  endif()
 endforeach()
