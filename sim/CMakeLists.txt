@@ -9,6 +9,7 @@ add_library(mobidock_sim STATIC
   src/urdf_loader.cpp
   src/body.cpp
   src/contact.cpp
+  src/latch.cpp
   src/sensors.cpp
   src/scenario.cpp
   src/trial.cpp

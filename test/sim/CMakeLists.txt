@@ -63,3 +63,10 @@ target_link_libraries(mobidock_protocol_trial_tests PRIVATE mobidock::sim GTest:
 target_compile_options(mobidock_protocol_trial_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
 target_compile_definitions(mobidock_protocol_trial_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mobidock_protocol_trial_tests DISCOVERY_TIMEOUT 60)
+
+# The docking latch (sim/include/mobidock/sim/latch.hpp, docs/protocol.md): its own small binary.
+add_executable(mobidock_latch_tests latch_test.cpp)
+target_link_libraries(mobidock_latch_tests PRIVATE mobidock::sim GTest::gtest_main)
+target_compile_options(mobidock_latch_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+target_compile_definitions(mobidock_latch_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(mobidock_latch_tests DISCOVERY_TIMEOUT 60)

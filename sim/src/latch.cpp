@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "mobidock/sim/latch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace mobidock::sim {
+
+namespace {
+
+// 1 / m_eff of a force along body axis i at point r (body frame) of a body with mass matrix M:
+// the translational diagonal plus the rotation the lever arm drives (diagonal inertias).
+double inverseMassAt(const control::Mat6& M, const Vec3& r, int i) {
+  const Vec3 arm = r.cross(Vec3::Unit(i));
+  double inv = 1.0 / M(i, i);
+  for (int j = 0; j < 3; ++j) inv += arm(j) * arm(j) / M(3 + j, 3 + j);
+  return inv;
+}
+
+}  // namespace
+
+Status LatchParams::validate() const {
+  using config::Range;
+  return config::requireRanges({{"stiffness_n_per_m", stiffness_n_per_m, Range::aboveLow(0.0, 1e7, "N/m")},
+                                {"damping_ratio", damping_ratio, Range::aboveLow(0.0, 2.0, "")},
+                                {"angular_stiffness_nm_per_rad", angular_stiffness_nm_per_rad,
+                                 Range::aboveLow(0.0, 1e6, "N m/rad")},
+                                {"angular_damping_ratio", angular_damping_ratio, Range::aboveLow(0.0, 2.0, "")}},
+                               "latch.");
+}
+
+Status Latch::configure(const LatchParams& p, const control::RigidBodyModel& ds, const Vec3& ds_interface,
+                        const control::RigidBodyModel& tauv, const Vec3& tauv_interface, double physics_dt_s) {
+  closed_ = false;
+  if (Status s = p.validate(); !s) return s;
+  if (!ds_interface.allFinite() || !tauv_interface.allFinite())
+    return Status::invalid("latch: the docking interfaces must be finite");
+  if (!(physics_dt_s > 0.0) || !std::isfinite(physics_dt_s))
+    return Status::invalid("latch: physics_dt_s must be finite and > 0");
+  const control::Mat6& Md = ds.massMatrix();
+  const control::Mat6& Mt = tauv.massMatrix();
+  double omega_max = 0.0, omega_r_max = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    // The pair's effective mass at the interface: the two bodies in series.
+    const double m = 1.0 / (inverseMassAt(Md, ds_interface, i) + inverseMassAt(Mt, tauv_interface, i));
+    const double I = 1.0 / (1.0 / Md(3 + i, 3 + i) + 1.0 / Mt(3 + i, 3 + i));
+    c_(i) = 2.0 * p.damping_ratio * std::sqrt(p.stiffness_n_per_m * m);
+    c_r_(i) = 2.0 * p.angular_damping_ratio * std::sqrt(p.angular_stiffness_nm_per_rad * I);
+    omega_max = std::max(omega_max, std::sqrt(p.stiffness_n_per_m / m));
+    omega_r_max = std::max(omega_r_max, std::sqrt(p.angular_stiffness_nm_per_rad / I));
+  }
+  const auto tooStiff = [&](const char* key, double omega) {
+    return Status::invalid(std::string("latch.") + key + ": natural frequency " + std::to_string(omega) +
+                           " rad/s x physics_dt_s " + std::to_string(physics_dt_s) + " s exceeds " +
+                           std::to_string(LatchParams::kMaxOmegaDt) + "; soften it or shorten the step");
+  };
+  if (omega_max * physics_dt_s > LatchParams::kMaxOmegaDt) return tooStiff("stiffness_n_per_m", omega_max);
+  if (omega_r_max * physics_dt_s > LatchParams::kMaxOmegaDt)
+    return tooStiff("angular_stiffness_nm_per_rad", omega_r_max);
+  p_ = p;
+  ds_if_ = ds_interface;
+  tauv_if_ = tauv_interface;
+  return Status::ok();
+}
+
+void Latch::close(const geo::KinematicState& ds, const geo::KinematicState& tauv) noexcept {
+  const Quat& qt = tauv.pose.orientation;
+  const Vec3 a = ds.pose.position + ds.pose.orientation * ds_if_;
+  p_latched_in_tauv_ = qt.conjugate() * (a - tauv.pose.position);
+  q_tauv_from_ds_ = (qt.conjugate() * ds.pose.orientation).normalized();
+  closed_ = true;
+}
+
+LatchReport Latch::update(const geo::KinematicState& ds, const geo::KinematicState& tauv) const noexcept {
+  LatchReport r;
+  r.closed = closed_;
+  if (!closed_) return r;
+  const Quat& qd = ds.pose.orientation;
+  const Quat& qt = tauv.pose.orientation;
+  const Vec3 ra = qd * ds_if_;                 // DS CG -> its interface, local
+  const Vec3 rb = qt * p_latched_in_tauv_;     // TAUV CG -> the latched place, local
+  const Vec3 a = ds.pose.position + ra, b = tauv.pose.position + rb;
+  const Vec3 va = ds.twist.linear + ds.twist.angular.cross(ra);
+  const Vec3 vb = tauv.twist.linear + tauv.twist.angular.cross(rb);
+  // In the TAUV's axes, where the per-axis damping is defined.
+  const Vec3 d_t = qt.conjugate() * (a - b);
+  const Vec3 v_t = qt.conjugate() * (va - vb);
+  const Vec3 f_t = -(p_.stiffness_n_per_m * d_t + c_.cwiseProduct(v_t));
+  // Orientation error of the DS against its latched orientation, as a rotation vector in the
+  // TAUV's axes (the shorter way round).
+  Quat qe = (qt * q_tauv_from_ds_).conjugate() * qd;  // DS body from its latched orientation
+  if (qe.w() < 0.0) qe.coeffs() = -qe.coeffs();
+  const Eigen::AngleAxisd aa(qe);
+  const Vec3 theta_t = q_tauv_from_ds_ * (aa.angle() * aa.axis());
+  const Vec3 w_t = qt.conjugate() * (ds.twist.angular - tauv.twist.angular);
+  const Vec3 tau_t = -(p_.angular_stiffness_nm_per_rad * theta_t + c_r_.cwiseProduct(w_t));
+  const Vec3 F = qt * f_t, tau = qt * tau_t;  // on the DS, local
+  const Vec3 m_ds = ra.cross(F) + tau;
+  const Vec3 m_tauv = rb.cross(-F) - tau;
+  r.displacement_m = d_t.norm();
+  r.rotation_rad = theta_t.norm();
+  r.force_n = F.norm();
+  r.torque_nm = tau.norm();
+  r.wrench_ds_body << qd.conjugate() * F, qd.conjugate() * m_ds;
+  r.wrench_tauv_body << qt.conjugate() * (-F), qt.conjugate() * m_tauv;
+  return r;
+}
+
+}  // namespace mobidock::sim

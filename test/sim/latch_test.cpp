@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: Apache-2.0
+// The docking latch (sim/include/mobidock/sim/latch.hpp; docs/protocol.md, "The latch in the
+// simulator"): its law against hand-computed wrenches, its static deflection against F / k with
+// F from the DS's drag law at the towed pair's steady speed, its hold under a current and the
+// TAUV's full thrust and rudder, and two bodies that part once it opens.
+#include "mobidock/geo/frames.hpp"
+#include "mobidock/sim/body.hpp"
+#include "mobidock/sim/latch.hpp"
+#include "mobidock/sim/urdf_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace mobidock::sim {
+namespace {
+
+constexpr double kDt = 0.01;  // the trial's physics step [s]
+
+struct Pair {
+  VehicleDescription ds_desc = loadVehicleUrdf(std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/ds.urdf");
+  VehicleDescription tauv_desc = loadVehicleUrdf(std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/tauv.urdf");
+  SimBody ds{ds_desc}, tauv{tauv_desc};
+  Vec3 ds_if = ds_desc.docking_interface->position, tauv_if = tauv_desc.docking_interface->position;
+  Latch latch;
+  Vec3 r0_in_tauv = Vec3::Zero();  // the DS interface's docked place in the TAUV frame
+
+  // Docked: interfaces together, same orientation (heading yaw), both moving with velocity v
+  // over ground [m/s, local].
+  explicit Pair(double yaw_rad = 0.0, const Vec3& v = Vec3::Zero(), const LatchParams& p = {}) {
+    const Quat q = geo::quatFromRpy(0, 0, yaw_rad);
+    BodyState t;
+    t.position = Vec3(0, 0, -20);
+    t.orientation = q;
+    t.nu.head<3>() = q.conjugate() * v;
+    tauv.setState(t);
+    BodyState d = t;
+    d.position = t.position + q * (tauv_if - ds_if);
+    ds.setState(d);
+    r0_in_tauv = tauv_if;
+    const Status s = latch.configure(p, ds.model(), ds_if, tauv.model(), tauv_if, kDt);
+    EXPECT_TRUE(s) << s.message();
+    latch.close(ds.kinematics(), tauv.kinematics());
+  }
+  // Deflection measured from the states alone: the DS interface from its docked place [m],
+  // TAUV frame.
+  Vec3 deflection() const {
+    const geo::KinematicState d = ds.kinematics(), t = tauv.kinematics();
+    const Vec3 a = d.pose.position + d.pose.orientation * ds_if;
+    return t.pose.orientation.conjugate() * (a - t.pose.position) - r0_in_tauv;
+  }
+  double rotation() const {
+    const Quat qe = tauv.kinematics().pose.orientation.conjugate() * ds.kinematics().pose.orientation;
+    return Eigen::AngleAxisd(qe).angle();
+  }
+  void step(double t, const CurrentField& c) {
+    const LatchReport r = latch.update(ds.kinematics(), tauv.kinematics());
+    ds.step(t, kDt, c, r.wrench_ds_body);
+    tauv.step(t, kDt, c, r.wrench_tauv_body);
+  }
+};
+
+TEST(Latch, WrenchIsMinusStiffnessTimesDisplacementAndBalances) {
+  Pair p;
+  const double k = LatchParams{}.stiffness_n_per_m, k_r = LatchParams{}.angular_stiffness_nm_per_rad;
+  // Shift the DS by d (no velocity, no rotation): F = -k d on the DS, +k d on the TAUV.
+  const Vec3 d(0.003, -0.002, 0.001);
+  geo::KinematicState ds = p.ds.kinematics();
+  const geo::KinematicState tauv = p.tauv.kinematics();
+  ds.pose.position += d;
+  LatchReport r = p.latch.update(ds, tauv);
+  EXPECT_NEAR((r.wrench_ds_body.head<3>() - (-k * d)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((r.wrench_tauv_body.head<3>() - (k * d)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(r.displacement_m, d.norm(), 1e-12);
+  // Each force acts at its interface (the same point, docked): moments about the DS interface
+  // are the DS's r x F plus the TAUV's, which cancel (Newton's third law).
+  const Vec3 m_ds = r.wrench_ds_body.tail<3>(), m_tauv = r.wrench_tauv_body.tail<3>();
+  EXPECT_NEAR((m_ds - p.ds_if.cross(-k * d)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((m_tauv - p.tauv_if.cross(k * d)).norm(), 0.0, 1e-9);
+  // Turn the DS by 0.01 rad about its interface's vertical: a couple -k_r theta about z.
+  ds = p.ds.kinematics();
+  const Quat turn(Eigen::AngleAxisd(0.01, Vec3::UnitZ()));
+  ds.pose.orientation = turn * ds.pose.orientation;
+  ds.pose.position = (p.tauv.kinematics().pose.position + p.tauv_if) - ds.pose.orientation * p.ds_if;
+  r = p.latch.update(ds, tauv);
+  EXPECT_NEAR(r.rotation_rad, 0.01, 1e-12);
+  EXPECT_NEAR(r.displacement_m, 0.0, 1e-12);
+  EXPECT_NEAR(r.wrench_ds_body(5), -k_r * 0.01, 1e-9);
+  EXPECT_NEAR(r.wrench_tauv_body(5), k_r * 0.01, 1e-9);
+  // Open: nothing.
+  p.latch.open();
+  r = p.latch.update(ds, tauv);
+  EXPECT_FALSE(r.closed);
+  EXPECT_EQ(r.wrench_ds_body.norm() + r.wrench_tauv_body.norm(), 0.0);
+}
+
+TEST(Latch, TowedDsDeflectsByItsDragOverStiffness) {
+  // The TAUV pushes with T = 8 N in still water, towing the DS (zero thrust) through the latch.
+  // At the steady speed u, T = D_ds(u) + D_tauv(u) and the latch carries the DS's drag
+  //   D_ds(u) = d_lin u + d_quad u^2 (DS surge, no fade), D_tauv(u) = d_lin e^{-f u} u + d_quad u^2,
+  // so it deflects by D_ds(u) / k along the TAUV's axis, the DS behind (Fossen 2021, Sec. 6.4).
+  constexpr double kThrustN = 8.0;
+  Pair p;
+  const control::RigidBodyParams& bd = p.ds_desc.body;
+  const control::RigidBodyParams& bt = p.tauv_desc.body;
+  const double fade = p.tauv_desc.linear_damping_fade_s_per_m;
+  const auto dragDs = [&](double u) { return bd.linear_damping(0) * u + bd.quadratic_damping(0) * u * u; };
+  const auto dragTauv = [&](double u) {
+    return bt.linear_damping(0) * std::exp(-fade * u) * u + bt.quadratic_damping(0) * u * u;
+  };
+  double lo = 0.0, hi = 1.0;  // bisection on T - D(u), decreasing in u
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (kThrustN - dragDs(mid) - dragTauv(mid) > 0.0 ? lo : hi) = mid;
+  }
+  const double u = 0.5 * (lo + hi);
+  const double f = dragDs(u);
+  const CurrentField still;
+  p.tauv.commandPropeller(kThrustN);
+  double t = 0.0;
+  for (; t < 120.0; t += kDt) p.step(t, still);
+  const double u_sim = p.tauv.kinematics().twist.linear.x();
+  EXPECT_NEAR(u_sim, u, 0.02 * u) << "steady towing speed";
+  const Vec3 d = p.deflection();
+  const double k = LatchParams{}.stiffness_n_per_m;
+  EXPECT_NEAR(d.x(), -f / k, 0.03 * f / k) << "F = " << f << " N at u = " << u << " m/s";
+  EXPECT_LT(std::hypot(d.y(), d.z()), 0.2 * f / k);
+}
+
+TEST(Latch, HoldsUnderCurrentFullThrustAndRudder) {
+  // Docked, heading north, carried by a cross current (east) of 0.5 m/s that swings by
+  // 0.2 m/s over 60 s (the water accelerating at up to 0.021 m/s^2), the TAUV at full thrust
+  // and full rudder for 120 s: the latch stays within 5 mm and 0.5 deg.
+  CurrentField c;
+  c.mean = Vec3(0.5, 0.0, 0.0);
+  c.amplitude = Vec3(0.2, 0.0, 0.0);
+  c.period_s = 60.0;
+  Pair p(geo::kPi / 2, c.velocity(0.0));  // in equilibrium with the water, as a trial starts
+  p.tauv.commandPropeller(p.tauv_desc.propeller->max_thrust_n);
+  p.tauv.commandFins(p.tauv_desc.fins[0].max_deflection_rad, 0.0);
+  double max_d = 0.0, max_rot = 0.0;
+  for (double t = 0.0; t < 120.0; t += kDt) {
+    p.step(t, c);
+    max_d = std::max(max_d, p.deflection().norm());
+    max_rot = std::max(max_rot, p.rotation());
+  }
+  EXPECT_LT(max_d, 0.005);
+  EXPECT_LT(max_rot, geo::degToRad(0.5));
+  // The pair was carried by the current (it moved with the water, not held in place).
+  EXPECT_GT(p.ds.kinematics().twist.linear.x(), 0.25);
+  RecordProperty("max_deflection_m", std::to_string(max_d));
+  RecordProperty("max_rotation_rad", std::to_string(max_rot));
+  std::printf("latch, swinging cross current, full thrust and rudder: max deflection %.5f m, rotation %.5f rad\n",
+              max_d, max_rot);
+}
+
+TEST(Latch, OpenedTheBodiesPart) {
+  Pair p;
+  const CurrentField still;
+  p.tauv.commandPropeller(p.tauv_desc.propeller->max_thrust_n);
+  double t = 0.0;
+  for (; t < 20.0; t += kDt) p.step(t, still);
+  EXPECT_LT(p.deflection().norm(), 0.002) << "closed, the pair moves as one";
+  p.latch.open();
+  for (; t < 50.0; t += kDt) p.step(t, still);
+  // The TAUV (10 N on 31 kg) runs ahead of a DS (zero thrust) coasting to rest.
+  EXPECT_GT(p.deflection().norm(), 2.0);
+  EXPECT_LT(p.deflection().x(), -2.0) << "the DS is left behind";
+}
+
+TEST(Latch, ConfigureRefusesWhatTheStepCannotResolve) {
+  Pair p;
+  Latch l;
+  LatchParams stiff;
+  stiff.stiffness_n_per_m = 1.0e6;  // sqrt(1e6 / ~20 kg) ~ 220 rad/s, x 0.01 s > 0.5
+  Status s = l.configure(stiff, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("latch.stiffness_n_per_m"), std::string::npos) << s.message();
+  EXPECT_TRUE(l.configure(stiff, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, 1e-4)) << "a shorter step resolves it";
+  LatchParams bad;
+  bad.angular_damping_ratio = 0.0;
+  s = l.configure(bad, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.message().find("latch.angular_damping_ratio"), std::string::npos) << s.message();
+  EXPECT_FALSE(l.closed());
+}
+
+}  // namespace
+}  // namespace mobidock::sim
