@@ -45,6 +45,8 @@ const char* toString(DsActivity a) noexcept {
       return "approach";
     case DsActivity::kBackAway:
       return "back_away";
+    case DsActivity::kLatched:
+      return "latched";
   }
   return "unknown";
 }
@@ -233,9 +235,7 @@ bool DsOnboard::linkUp() const noexcept {
 }
 
 bool DsOnboard::approachAllowed() const noexcept {
-  // Docked, the latch holds the pair and the guidance keeps the DS at the docking point.
-  return !params_.protocol_enabled || machine_.state() == protocol::State::kApproach ||
-         machine_.state() == protocol::State::kDocked;
+  return !params_.protocol_enabled || machine_.state() == protocol::State::kApproach;
 }
 
 void DsOnboard::receive(const estimation::Measurement& m, double t_s) noexcept {
@@ -527,6 +527,8 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
     const protocol::State ps = machine_.state();
     if (approachAllowed())
       out_.activity = DsActivity::kApproach;
+    else if (ps == protocol::State::kDocked)
+      out_.activity = DsActivity::kLatched;  // docked: the latch holds the pair
     else if (ps == protocol::State::kDisengaging || ps == protocol::State::kReleasing)
       out_.activity = DsActivity::kBackAway;
     else
@@ -540,7 +542,7 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
   if (steer && laws_stale_) guidance_.resetLaws();
   laws_stale_ = !steer;
 
-  if (out_.activity == DsActivity::kOff) {
+  if (out_.activity == DsActivity::kOff || out_.activity == DsActivity::kLatched) {
     // zero thrust
   } else if (out_.hold == DsHold::kNoDsNav) {
     if (out_.activity == DsActivity::kApproach) ++counters_.hold_no_ds_nav_steps;  // no basis even for braking

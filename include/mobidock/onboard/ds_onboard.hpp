@@ -18,8 +18,10 @@
 ///     future-stamped DS fix -> kNoDsNav, TAUV track lost -> kTrackLost; a water track older
 ///     than water_track_stale_periods periods gives way to the DS's ground velocity;
 ///  4. what the DS does (DsActivity): lifecycle `running` and the approach allowed (protocol
-///     disabled, or the machine in kApproach or kDocked) -> the wayline guidance (or the
-///     hold's brake or zero thrust, as the hold says); `running` with the machine in
+///     disabled, or the machine in kApproach) -> the wayline guidance (or the hold's brake or
+///     zero thrust, as the hold says); `running` with the machine in kDocked -> kLatched,
+///     zero thrust (the latch holds the pair: any thrust would only load the latch, and the
+///     keep-clear limit of a brake would push off the TAUV it is latched to); `running` in
 ///     kDisengaging or kReleasing -> back away (DisengageParams) and report the clearance;
 ///     `running` in any other protocol state, or `paused` -> hold station (brake to rest in
 ///     the water); every other lifecycle state -> zero thrust;
@@ -99,6 +101,7 @@ enum class DsActivity : std::uint8_t {
   kHoldStation,  ///< brake to rest in the water: paused, or running outside the approach
   kApproach,     ///< the wayline guidance (unless a hold says otherwise)
   kBackAway,     ///< disengage: astern of and above the TAUV to the clearance (DisengageParams)
+  kLatched,      ///< docked: zero thrust, the latch holds the pair (the DS does not fight it)
 };
 const char* toString(DsActivity a) noexcept;
 
