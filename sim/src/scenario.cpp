@@ -197,6 +197,10 @@ Status Scenario::validateProtocol() const {
       });
       !s)
     return s;
+  if (protocol.dock_hold_s) {
+    if (Status s = requireRange("protocol.dock_hold_s", *protocol.dock_hold_s, Range::aboveLow(0.0, 86400.0, "s")); !s)
+      return s;
+  }
   if (restrictions.sv_position) {
     const auto& [x, y] = *restrictions.sv_position;
     if (Status s = config::requireRanges(
@@ -294,6 +298,7 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
     p->read("lead_in_m", ps.negotiation.lead_in_m);
     p->read("clearance_m", ps.negotiation.clearance_m);
     p->read("tauv_turn_radius_m", ps.tauv_turn_radius_m);
+    if (p->has("dock_hold_s")) p->require("dock_hold_s", ps.dock_hold_s.emplace(0.0));
     for (auto [key, out] : {std::pair{"sv_request_policy", &ps.sv_request_policy},
                             std::pair{"sv_trajectory_policy", &ps.sv_trajectory_policy}}) {
       p->read(key, *out);

@@ -151,6 +151,10 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   tauv_speed_cmd_ = scenario_.tauv.speed_mps;
   next_speed_step_ = scenario_.tauv.speed_profile ? scenario_.tauv.speed_profile->step_period_s : 0.0;
   substeps_ = static_cast<int>(std::lround(scenario_.control_dt_s / scenario_.physics_dt_s));
+  if (Status s = latch_.configure(LatchParams{}, ds_->model(), ds_interface_, tauv_->model(), tauv_interface_,
+                                  scenario_.physics_dt_s);
+      !s)
+    throw std::invalid_argument(scenario_.source + ": " + s.message());
 
   // The odometry filter: geometry from the vehicles, the plan from the TAUV's mission.
   estimation::TauvFilterParams fp = scenario_.filter;
@@ -288,6 +292,9 @@ void Trial::setUpProtocol(onboard::DsOnboardParams& dp) {
 void Trial::record(protocol::Party p, const protocol::TransitionEvent* e, std::size_t n) {
   ProtocolResult& r = result_.protocol;
   for (std::size_t i = 0; i < n; ++i) {
+    // The referee gave the DS's machine kLatched and recorded its docked entry then (a trial
+    // that ends at docking never steps that machine again): not twice.
+    if (p == protocol::Party::kDs && e[i].trigger == protocol::Trigger::kCmdLatched) continue;
     if (e[i].to == protocol::State::kApproach && p == protocol::Party::kDs && r.approach_at_s < 0.0)
       r.approach_at_s = e[i].t_s;
     if (r.timeline.size() >= ProtocolResult::kMaxTimeline) {
@@ -397,6 +404,75 @@ void Trial::finishProtocol() {
   r.link = link_->counters();
 }
 
+// ---- The docked phase (protocol.dock_hold_s; docs/protocol.md, "The latch in the simulator").
+
+void Trial::closeLatch(const geo::KinematicState& ds, const geo::KinematicState& tauv) {
+  ProtocolResult& r = result_.protocol;
+  r.docked_at_s = t_;
+  // The DS's docked entry, recorded here: its machine reports it only at its next step, which
+  // a trial ending at docking never makes (record() skips the machine's own copy).
+  if (r.timeline.size() < ProtocolResult::kMaxTimeline)
+    r.timeline.push_back({t_, protocol::Party::kDs, protocol::State::kApproach, protocol::State::kDocked,
+                          protocol::Trigger::kCmdLatched});
+  else
+    ++r.timeline_dropped;
+  if (holdsDocked()) latch_.close(ds, tauv);
+}
+
+void Trial::releaseIfDue() {
+  ProtocolResult& r = result_.protocol;
+  if (!holdsDocked() || release_given_ || r.docked_at_s < 0.0 ||
+      t_ + 1e-9 < r.docked_at_s + *scenario_.protocol.dock_hold_s)
+    return;
+  // The SV's mission executive releases once its machine knows the pair is docked (the DS's
+  // Docked message crosses the link first); until then it waits.
+  if (sv_onboard_->machine().state() != protocol::State::kDocked) return;
+  release_given_ = true;
+  r.release_at_s = t_;
+  sv_onboard_->receive(onboard::ExecCommand{onboard::ExecCommandKind::kRelease, protocol::Reason::kNone, {}}, t_);
+}
+
+void Trial::dockedAfterDs(const onboard::DsOutputs& out) {
+  ProtocolResult& r = result_.protocol;
+  if (r.docked_at_s < 0.0) return;
+  const double sep = (sample_.ds.pose.position - sample_.tauv.pose.position).norm();  // the states at t_
+  if (latch_.closed() && out.protocol.state != protocol::State::kDocked) {
+    // The DS's machine left docked (the release came, or a cancel or its docked timeout): the
+    // DS opens its latch before it backs away.
+    latch_.open();
+    r.released_at_s = t_;
+    r.separation_at_release_m = sep;
+    r.min_separation_back_away_m = sep;
+    clearances_at_release_ = out.counters.clearances;
+  }
+  if (r.released_at_s < 0.0) return;
+  if (r.clear_at_s < 0.0 && out.counters.clearances > clearances_at_release_) {
+    r.clear_at_s = t_;
+    r.separation_at_clear_m = sep;
+  }
+  if (r.tauv_mission_at_s < 0.0 && tauv_onboard_->outputs().setpoints.source == onboard::SetpointSource::kMission)
+    r.tauv_mission_at_s = t_;
+}
+
+void Trial::watchDocked() {
+  ProtocolResult& r = result_.protocol;
+  if (r.released_at_s < 0.0) return;
+  if (sample_.contact) ++r.contact_periods_after_release;
+  if (r.clear_at_s < 0.0)
+    r.min_separation_back_away_m =
+        std::min(r.min_separation_back_away_m, (sample_.ds.pose.position - sample_.tauv.pose.position).norm());
+}
+
+bool Trial::dockedAttemptDone() const {
+  // Released, and every party ended the attempt done (the DS cleared or its clearance timed
+  // out), the TAUV back on its mission, nothing in flight.
+  const ProtocolResult& r = result_.protocol;
+  if (r.released_at_s < 0.0 || r.tauv_mission_at_s < 0.0) return false;
+  for (const protocol::Machine* m : {&ds_onboard_->machine(), &tauv_onboard_->machine(), &sv_onboard_->machine()})
+    if (m->state() != protocol::State::kDone) return false;
+  return link_->inFlight() == 0;
+}
+
 void Trial::updateTauvCommand(double t) {
   if (const auto& p = scenario_.tauv.speed_profile; p && t + 1e-9 >= next_speed_step_) {
     next_speed_step_ += p->step_period_s;
@@ -437,6 +513,7 @@ bool Trial::step() {
   });
   const geo::KinematicState ds_true = ds_->kinematics(), tauv_true = tauv_->kinematics();
   if (tauv_onboard_) protocolBeforeDs(tauv_true);
+  releaseIfDue();
   if (!ukf) ds_onboard_->receive(onboard::PerfectNavigation{t_, ds_true, tauv_true}, t_);  // truth odometry
   // A TRUTH LEAK pending the DVL (issue 13; docs/onboard.md, docs/trials.md): the stand-in
   // for a DVL water track is the DS's own velocity as it knows it (its latest finite
@@ -477,6 +554,7 @@ bool Trial::step() {
   double frac = 0.0;
   for (int i = 0; i < 8; ++i) frac = std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);
   updateTauvCommand(t_);
+  dockedAfterDs(out);
 
   bool contact = false;
   geo::KinematicState ds_k = ds_true, tauv_k = tauv_true;  // nothing has moved since
@@ -487,8 +565,15 @@ bool Trial::step() {
       ++result_.contacts;
       result_.contact_speed_mps = std::max(result_.contact_speed_mps, c.normal_speed_mps);
     }
-    ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body);
-    tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body);
+    const LatchReport l = latch_.update(ds_k, tauv_k);  // zero while open
+    if (l.closed) {
+      ProtocolResult& pr = result_.protocol;
+      pr.latch_max_displacement_m = std::max(pr.latch_max_displacement_m, l.displacement_m);
+      pr.latch_max_rotation_rad = std::max(pr.latch_max_rotation_rad, l.rotation_rad);
+      pr.latch_max_force_n = std::max(pr.latch_max_force_n, l.force_n);
+    }
+    ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body + l.wrench_ds_body);
+    tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body + l.wrench_tauv_body);
     t_ += dt_p;
     ds_k = ds_->kinematics();  // once per substep: sensors now, contact at the next substep
     tauv_k = tauv_->kinematics();
@@ -507,6 +592,7 @@ bool Trial::step() {
   sample_.lifecycle = out.lifecycle;
   sample_.protocol = out.protocol.state;
   result_.min_error_m = std::min(result_.min_error_m, sample_.error.position_m);
+  watchDocked();
 
   if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {
     finish(Outcome::kAborted, "vehicle state became non-finite");
@@ -514,7 +600,7 @@ bool Trial::step() {
     finish(Outcome::kCollision, "hull contact at " + formatNumber(result_.contact_speed_mps) + " m/s");
   } else if (g.status == guidance::StepStatus::kNonFiniteInput || g.status == guidance::StepStatus::kNotConfigured) {
     finish(Outcome::kAborted, std::string("guidance reported ") + guidance::toString(g.status));
-  } else if (criterion_.update(sample_.error, dt_c)) {
+  } else if (result_.protocol.docked_at_s < 0.0 && criterion_.update(sample_.error, dt_c)) {
     // The latch holds: the DS's machine takes it (docked) only in approach. With the protocol
     // on, interfaces that come together outside an agreed approach (a cancel came first, the
     // DS is backing away) are no docking: the latch stays open and the referee goes on.
@@ -522,10 +608,19 @@ bool Trial::step() {
     if (tauv_onboard_ && !result_.protocol.latched) {
       ++result_.protocol.latch_refused;
       criterion_.reset();
+    } else if (holdsDocked()) {
+      result_.time_to_dock_s = t_;
+      closeLatch(sample_.ds, sample_.tauv);  // the trial goes on: docked, released, disengaged
     } else {
       result_.time_to_dock_s = t_;
+      if (tauv_onboard_) closeLatch(sample_.ds, sample_.tauv);  // records the DS's docked entry
       finish(Outcome::kDocked, "interfaces within tolerance for " + formatNumber(scenario_.success.hold_s) + " s");
     }
+  } else if (holdsDocked() && dockedAttemptDone()) {
+    const ProtocolResult& pr = result_.protocol;
+    finish(Outcome::kDocked, "docked at " + formatNumber(pr.docked_at_s) + " s, released at " +
+                                 formatNumber(pr.released_at_s) + " s, clear at " + formatNumber(pr.clear_at_s) +
+                                 " s");
   } else if (tauv_onboard_ && protocolEnded()) {
     const std::string who = ended_by_ == protocol::Party::kCount ? "nobody" : protocol::toString(ended_by_);
     const std::string by = "ended by " + who + ", reason " + protocol::toString(end_reason_);

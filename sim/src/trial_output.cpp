@@ -62,6 +62,23 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
   j.set("approach_at_s", p.approach_at_s);
   j.set("latched", p.latched);
   j.set("latch_refused", static_cast<std::int64_t>(p.latch_refused));
+  if (p.release_at_s >= 0.0 || p.released_at_s >= 0.0) {
+    // The docked phase (protocol.dock_hold_s; docs/protocol.md, "The latch in the simulator").
+    io::JsonSummary d;
+    d.set("docked_at_s", p.docked_at_s);
+    d.set("release_at_s", p.release_at_s);
+    d.set("released_at_s", p.released_at_s);
+    d.set("clear_at_s", p.clear_at_s);
+    d.set("tauv_mission_at_s", p.tauv_mission_at_s);
+    d.set("latch_max_displacement_m", p.latch_max_displacement_m);
+    d.set("latch_max_rotation_rad", p.latch_max_rotation_rad);
+    d.set("latch_max_force_n", p.latch_max_force_n);
+    d.set("separation_at_release_m", p.separation_at_release_m);
+    d.set("min_separation_back_away_m", p.min_separation_back_away_m);
+    d.set("separation_at_clear_m", p.separation_at_clear_m);
+    d.set("contact_periods_after_release", p.contact_periods_after_release);
+    j.setObject("docked", d);
+  }
   j.set("plans", p.plans);
   j.set("plans_failed", p.plans_failed);
   j.set("events_applied", p.events_applied);

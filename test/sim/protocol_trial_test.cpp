@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace mobidock::sim {
@@ -94,6 +96,82 @@ TEST(ProtocolTrial, OpenWaterDocksAndTheDsWaitsForTheApproach) {
   EXPECT_NE(json.find("\"protocol\""), std::string::npos);
   EXPECT_NE(json.find("\"state\": \"approach\""), std::string::npos);
   EXPECT_NE(json.find("\"timeline_cap\": 512"), std::string::npos);
+}
+
+TEST(ProtocolTrial, TheDsDockedEntryIsInTheTimeline) {
+  // The DS's machine takes kLatched at the docking criterion; a trial that ends there never
+  // steps that machine again, so the referee records the entry (it was missing).
+  const Scenario s = loadScenario(kDir + "open_water.yaml");
+  ASSERT_FALSE(s.protocol.dock_hold_s.has_value()) << "no release: the trial ends at docking, as before";
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  ASSERT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_DOUBLE_EQ(r.sim_time_s, r.time_to_dock_s) << "ends at docking";
+  int n = 0;
+  for (const ProtocolTimelineEntry& e : r.protocol.timeline) {
+    if (e.party != Party::kDs || e.to != State::kDocked) continue;
+    ++n;
+    EXPECT_EQ(e.from, State::kApproach);
+    EXPECT_EQ(e.trigger, protocol::Trigger::kCmdLatched);
+    EXPECT_DOUBLE_EQ(e.t_s, r.time_to_dock_s);
+  }
+  EXPECT_EQ(n, 1);
+  EXPECT_NE(summaryJson(r, 0.0).dump().find("\"trigger\": \"cmd_latched\""), std::string::npos);
+}
+
+TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
+  const Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  ASSERT_TRUE(s.protocol.dock_hold_s.has_value());
+  const double hold_s = *s.protocol.dock_hold_s;
+  Trial trial(s, TrialOptions{});
+  // While latched (the DS's machine docked) the DS gives zero thrust and the interfaces stay
+  // within 5 mm of each other; the DS's CG never comes closer to the TAUV's after the release
+  // than it was when the latch opened.
+  double max_latched_error_m = 0.0, max_latched_thrust = 0.0;
+  int latched_periods = 0;
+  trial.run([&](const TrialSample& x) {
+    if (x.activity != onboard::DsActivity::kLatched) return;
+    ++latched_periods;
+    max_latched_error_m = std::max(max_latched_error_m, x.error.position_m);
+    max_latched_thrust = std::max(max_latched_thrust, x.max_thrust_fraction);
+  });
+  const TrialResult& r = trial.result();
+  const ProtocolResult& p = r.protocol;
+  EXPECT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_EQ(r.contacts, 0);
+  EXPECT_EQ(p.contact_periods_after_release, 0);
+  // Docked at the criterion, held dock_hold_s, released by the SV, the latch opened when the
+  // DS's machine left docked, the DS reported its clearance, the TAUV flew its mission again.
+  EXPECT_DOUBLE_EQ(p.docked_at_s, r.time_to_dock_s);
+  EXPECT_GE(p.release_at_s, p.docked_at_s + hold_s - 1e-9);
+  EXPECT_GT(p.released_at_s, p.release_at_s) << "the release crosses the link";
+  EXPECT_GT(p.clear_at_s, p.released_at_s);
+  EXPECT_GE(p.tauv_mission_at_s, p.released_at_s);
+  EXPECT_LE(p.tauv_mission_at_s, r.sim_time_s);
+  EXPECT_GT(latched_periods, static_cast<int>(hold_s / s.control_dt_s) - 1);
+  EXPECT_EQ(max_latched_thrust, 0.0) << "the DS does not fight the latch";
+  EXPECT_LT(p.latch_max_displacement_m, 0.005);
+  EXPECT_LT(p.latch_max_rotation_rad, geo::degToRad(0.5));
+  EXPECT_LT(max_latched_error_m, s.success.max_distance_m) << "the pair stays docked while latched";
+  // The back-away: never closer than at the release, out to the clearance (10 m, CG to CG).
+  EXPECT_GE(p.min_separation_back_away_m, p.separation_at_release_m - 1e-9);
+  EXPECT_GE(p.separation_at_clear_m, onboard::DisengageParams{}.clearance_m - 1.0);
+  // Every party through docked and releasing to done.
+  for (const Party party : {Party::kDs, Party::kTauv, Party::kSv}) {
+    EXPECT_TRUE(visited(p, party, State::kDocked)) << protocol::toString(party);
+    EXPECT_TRUE(visited(p, party, State::kReleasing)) << protocol::toString(party);
+    EXPECT_GE(firstEntry(p, party, State::kReleasing), p.release_at_s) << protocol::toString(party);
+  }
+  for (const State st : p.final_state) EXPECT_EQ(st, State::kDone);
+  EXPECT_EQ(p.last_outcome, protocol::Outcome::kDone);
+  const std::string json = summaryJson(r, 0.0).dump();
+  for (const char* key : {"\"docked_at_s\"", "\"released_at_s\"", "\"clear_at_s\"", "\"min_separation_back_away_m\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  std::printf("dock_and_release: docked %.1f s, release %.1f s, latch opened %.1f s, clear %.1f s (%.2f m), TAUV on "
+              "its mission %.1f s; latch max %.5f m / %.5f rad / %.1f N; separation at release %.3f m, min %.3f m\n",
+              p.docked_at_s, p.release_at_s, p.released_at_s, p.clear_at_s, p.separation_at_clear_m,
+              p.tauv_mission_at_s, p.latch_max_displacement_m, p.latch_max_rotation_rad, p.latch_max_force_n,
+              p.separation_at_release_m, p.min_separation_back_away_m);
 }
 
 TEST(ProtocolTrial, SameSeedSameTimeline) {
@@ -270,6 +348,10 @@ TEST(ProtocolKeys, LoadAllOfThem) {
   EXPECT_EQ(s.events[1].action, ScriptedEvent::Action::kDeny);
   EXPECT_EQ(s.events[2].party, Party::kDs);
   EXPECT_EQ(s.events[2].duration_s, 40.0);
+  EXPECT_FALSE(s.protocol.dock_hold_s.has_value()) << "absent: the trial ends at docking";
+  const Scenario h = parseScenario(std::string(kBase) + "protocol:\n  enabled: true\n  dock_hold_s: 45\n", "h.yaml");
+  ASSERT_TRUE(h.protocol.dock_hold_s.has_value());
+  EXPECT_EQ(*h.protocol.dock_hold_s, 45.0);
 }
 
 TEST(ProtocolKeys, BadValuesNameTheKey) {
@@ -288,6 +370,8 @@ TEST(ProtocolKeys, BadValuesNameTheKey) {
       {on + "events: [{t_s: 1, party: sv, action: link_down}]\n", "events[0].duration_s"},
       {on + "events: [{t_s: 300, party: sv, action: cancel}]\n", "events[0].t_s"},
       {std::string(kBase) + "events: [{t_s: 1, party: sv, action: cancel}]\n", "protocol.enabled"},
+      {on + "  dock_hold_s: 0\n", "protocol.dock_hold_s"},
+      {on + "  dock_hold_s: -5\n", "protocol.dock_hold_s"},
   };
   for (const auto& [yaml, key] : cases) {
     const std::string e = loadError(yaml);

@@ -39,6 +39,10 @@ struct ProtocolScenario {
   /// The SV's approval policy (onboard::SvPolicy) for the docking request and the trajectory:
   /// check (default), approve or ask (a human decides: a scripted deny, or the operator timeout)
   std::string sv_request_policy = "check", sv_trajectory_policy = "check";
+  /// [s] protocol.dock_hold_s: docked (the latch closed) this long, then the SV's mission
+  /// executive releases the pair and the trial goes on through the disengage (docs/protocol.md,
+  /// "The latch in the simulator"). Absent: the trial ends at docking, as before.
+  std::optional<double> dock_hold_s;
 };
 
 /// What the SV contributes to the negotiation (Sec. IV-D), local ENU.

@@ -42,6 +42,7 @@
 #include "mobidock/protocol/lossy_link.hpp"
 #include "mobidock/sim/body.hpp"
 #include "mobidock/sim/contact.hpp"
+#include "mobidock/sim/latch.hpp"
 #include "mobidock/sim/scenario.hpp"
 #include "mobidock/sim/sensors.hpp"
 #include "mobidock/sim/tauv_autopilot.hpp"
@@ -117,6 +118,20 @@ struct ProtocolResult {
   int plans = 0, plans_failed = 0;  ///< DsOnboard::plan() calls, and those with no path
   int events_applied = 0;           ///< scripted events carried out
   protocol::LinkCounters link{};
+  /// The docked phase, with protocol.dock_hold_s only (docs/protocol.md, "The latch in the
+  /// simulator"); times [s], -1 = never; separations are CG to CG [m], NaN = not measured.
+  double docked_at_s = -1.0;         ///< the latch closed (the DS machine took kLatched)
+  double release_at_s = -1.0;        ///< the SV's mission executive gave the release
+  double released_at_s = -1.0;       ///< the latch opened (the DS machine left docked)
+  double clear_at_s = -1.0;          ///< the DS reported its disengage clearance
+  double tauv_mission_at_s = -1.0;   ///< the TAUV flew its mission set-points again
+  double latch_max_displacement_m = 0.0;  ///< largest latch deflection while closed
+  double latch_max_rotation_rad = 0.0;    ///< largest latch rotation while closed
+  double latch_max_force_n = 0.0;         ///< largest latch force while closed
+  double separation_at_release_m = std::numeric_limits<double>::quiet_NaN();
+  double min_separation_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
+  double separation_at_clear_m = std::numeric_limits<double>::quiet_NaN();
+  int contact_periods_after_release = 0;  ///< control periods with hull contact after the release
 };
 
 struct TrialResult {
@@ -177,6 +192,13 @@ class Trial {
   void record(protocol::Party p, const protocol::TransitionEvent* e, std::size_t n);
   void finishProtocol();  // the protocol's part of result_ (at finish)
   bool protocolEnded() const;  // the attempt ended rejected or aborted and every party rests
+  // The docked phase (protocol.dock_hold_s): the latch, the release, the disengage.
+  bool holdsDocked() const { return tauv_onboard_ && scenario_.protocol.dock_hold_s.has_value(); }
+  void closeLatch(const geo::KinematicState& ds, const geo::KinematicState& tauv);
+  void releaseIfDue();                                // the SV's executive releases after dock_hold_s
+  void dockedAfterDs(const onboard::DsOutputs& out);  // latch opening, clearance, TAUV mission
+  void watchDocked();                                 // after the physics: back-away figures
+  bool dockedAttemptDone() const;  // released, clear, every party done, TAUV on its mission
 
   Scenario scenario_;
   TrialOptions options_;
@@ -199,6 +221,9 @@ class Trial {
   protocol::Reason end_reason_ = protocol::Reason::kNone;
   TauvAutopilot autopilot_;
   guidance::DockingCriterion criterion_;
+  Latch latch_;                    // closed at docking with protocol.dock_hold_s
+  bool release_given_ = false;
+  std::uint32_t clearances_at_release_ = 0;  // the DS's clearance count when the latch opened
   guidance::DockingMetricParams metric_;  // the guidance file's, for every docking error
   Vec3 ds_interface_ = Vec3::Zero(), tauv_interface_ = Vec3::Zero(), dock_offset_ = Vec3::Zero();
   std::mt19937_64 profile_rng_;
