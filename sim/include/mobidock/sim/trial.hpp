@@ -31,7 +31,11 @@
 /// "The protocol in the trial"): the TAUV asks for docking at t = 0, the DS's planner runs
 /// (DsOnboard::plan) between steps whenever planPending(), the DS approaches only in its
 /// machine's approach, the TAUV's autopilot follows TauvOnboard's path or loiter set-points,
-/// and the docking criterion gives the DS's machine kLatched.
+/// and the docking criterion gives the DS's machine kLatched. With protocol.dock_hold_s the
+/// trial goes on: a sim::Latch holds the pair at the docked pose, the SV's executive releases
+/// after dock_hold_s, the latch opens when the DS's machine leaves docked, the DS backs away
+/// and the trial ends docked once all three are done and the TAUV flies its mission again
+/// (ProtocolResult's docked phase; docs/protocol.md). Without it the trial ends at docking.
 /// The keep-clear limit's hulls are the boxes of the vehicles' URDF collision shapes (the DS
 /// a box, the TAUV a capsule along its x axis).
 
