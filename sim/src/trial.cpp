@@ -115,6 +115,7 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   dp.guidance = config::loadGuidanceFile(resolveDataFile(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_,
                                          scenario_.close_range);
   dp.guidance.envelope.hull = hullsFromVehicles(ds_desc_, tauv_desc_);
+  hulls_ = dp.guidance.envelope.hull;
   dp.ds_model = ds_desc_.body;
   for (int i = 0; i < 8; ++i) {
     const ThrusterDesc& d = ds_desc_.thrusters[i];
@@ -443,6 +444,8 @@ void Trial::dockedAfterDs(const onboard::DsOutputs& out) {
     r.released_at_s = t_;
     r.separation_at_release_m = sep;
     r.min_separation_back_away_m = sep;
+    r.hull_clearance_at_release_m = guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m;
+    r.min_hull_clearance_back_away_m = r.hull_clearance_at_release_m;
     clearances_at_release_ = out.counters.clearances;
   }
   if (r.released_at_s < 0.0) return;
@@ -458,9 +461,11 @@ void Trial::watchDocked() {
   ProtocolResult& r = result_.protocol;
   if (r.released_at_s < 0.0) return;
   if (sample_.contact) ++r.contact_periods_after_release;
-  if (r.clear_at_s < 0.0)
-    r.min_separation_back_away_m =
-        std::min(r.min_separation_back_away_m, (sample_.ds.pose.position - sample_.tauv.pose.position).norm());
+  if (r.clear_at_s >= 0.0) return;
+  r.min_separation_back_away_m =
+      std::min(r.min_separation_back_away_m, (sample_.ds.pose.position - sample_.tauv.pose.position).norm());
+  r.min_hull_clearance_back_away_m = std::min(
+      r.min_hull_clearance_back_away_m, guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m);
 }
 
 bool Trial::dockedAttemptDone() const {

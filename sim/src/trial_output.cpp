@@ -76,6 +76,8 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
     d.set("separation_at_release_m", p.separation_at_release_m);
     d.set("min_separation_back_away_m", p.min_separation_back_away_m);
     d.set("separation_at_clear_m", p.separation_at_clear_m);
+    d.set("hull_clearance_at_release_m", p.hull_clearance_at_release_m);
+    d.set("min_hull_clearance_back_away_m", p.min_hull_clearance_back_away_m);
     d.set("contact_periods_after_release", p.contact_periods_after_release);
     j.setObject("docked", d);
   }

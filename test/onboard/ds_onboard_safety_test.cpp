@@ -266,7 +266,7 @@ TEST(DsOnboardTruth, RefusedUnderUkf) {
   EXPECT_NE(o.tauv_estimate.pose.position, b.pose.position);
 }
 
-// Item 11: docked -> approach (the guidance holds the docking point), releasing -> back away,
+// Item 11: docked -> latched (zero thrust: the latch holds the pair), releasing -> back away,
 // done / aborted-then-await_operator / loiter -> hold station, as docs/onboard.md's table says.
 TEST(DsOnboardActivity, EachLaterProtocolStateCommandsAsDocumented) {
   for (const protocol::FailurePolicy policy :
@@ -282,8 +282,9 @@ TEST(DsOnboardActivity, EachLaterProtocolStateCommandsAsDocumented) {
       for (int k = 0; k < 5; ++k) {
         const DsOutputs& o = w.step();
         ASSERT_EQ(o.protocol.state, PS::kDocked);
-        EXPECT_EQ(o.activity, DsActivity::kApproach);
-        EXPECT_TRUE(o.guidance_stepped);
+        EXPECT_EQ(o.activity, DsActivity::kLatched);
+        EXPECT_FALSE(o.guidance_stepped);
+        EXPECT_EQ(o.thrust_n.cwiseAbs().maxCoeff(), 0.0);
       }
       ASSERT_TRUE(w.ds->operatorCommand(protocol::OperatorAction::kRelease, w.t));
       const DsOutputs& o = w.step();

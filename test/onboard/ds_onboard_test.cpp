@@ -400,5 +400,35 @@ TEST(DsOnboard, CancelBacksAwayUpAndAsternToTheClearance) {
   EXPECT_NE(w.ds->outputs().activity, DsActivity::kBackAway);
 }
 
+// Docked, the latch holds the pair: the DS idles its thrusters (it steered onto the docking
+// point before, loading the latch) until the release, then backs away.
+TEST(DsOnboard, DockedTheDsIdlesItsThrustersUntilTheRelease) {
+  test::ProtocolWorld w;
+  ASSERT_TRUE(w.setUp(dsParams(DsOdometry::kTruth, true)));
+  ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kStart, 0.0));
+  for (int k = 0; k < 3000 && w.ds->machine().state() != protocol::State::kApproach; ++k) {
+    if (w.ds->planPending()) {
+      ASSERT_TRUE(w.ds->plan(w.t));
+    }
+    w.step();
+  }
+  ASSERT_EQ(w.ds->machine().state(), protocol::State::kApproach);
+  for (int k = 0; k < 20; ++k) w.step();
+  ASSERT_GT(w.ds->outputs().thrust_n.cwiseAbs().maxCoeff(), 0.0) << "approaching, the DS steers";
+  ASSERT_TRUE(w.ds->protocolCommand(protocol::LocalCommand::kLatched, w.t));
+  for (int k = 0; k < 50; ++k) {
+    const DsOutputs& o = w.step();
+    ASSERT_EQ(o.activity, DsActivity::kLatched) << "k = " << k;
+    ASSERT_EQ(o.thrust_n.cwiseAbs().maxCoeff(), 0.0) << "k = " << k;
+    ASSERT_FALSE(o.guidance_stepped);
+  }
+  EXPECT_STREQ(toString(DsActivity::kLatched), "latched");
+  ASSERT_TRUE(w.ds->operatorCommand(protocol::OperatorAction::kRelease, w.t));
+  const DsOutputs& o = w.step();
+  EXPECT_EQ(o.protocol.state, protocol::State::kReleasing);
+  EXPECT_EQ(o.activity, DsActivity::kBackAway);
+  EXPECT_GT(o.thrust_n.cwiseAbs().maxCoeff(), 0.0);
+}
+
 }  // namespace
 }  // namespace mobidock::onboard

@@ -156,6 +156,11 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
   // The back-away: never closer than at the release, out to the clearance (10 m, CG to CG).
   EXPECT_GE(p.min_separation_back_away_m, p.separation_at_release_m - 1e-9);
   EXPECT_GE(p.separation_at_clear_m, onboard::DisengageParams{}.clearance_m - 1.0);
+  // Hull to hull: the docked gap (the DS's interface 5 cm below its box, the TAUV's on its
+  // hull's top; give or take the docking tolerance) is the least the back-away ever leaves.
+  EXPECT_GT(p.hull_clearance_at_release_m, 0.0);
+  EXPECT_LT(p.hull_clearance_at_release_m, 0.05 + s.success.max_distance_m);
+  EXPECT_GE(p.min_hull_clearance_back_away_m, p.hull_clearance_at_release_m - 0.005);
   // Every party through docked and releasing to done.
   for (const Party party : {Party::kDs, Party::kTauv, Party::kSv}) {
     EXPECT_TRUE(visited(p, party, State::kDocked)) << protocol::toString(party);
@@ -168,10 +173,12 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
   for (const char* key : {"\"docked_at_s\"", "\"released_at_s\"", "\"clear_at_s\"", "\"min_separation_back_away_m\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   std::printf("dock_and_release: docked %.1f s, release %.1f s, latch opened %.1f s, clear %.1f s (%.2f m), TAUV on "
-              "its mission %.1f s; latch max %.5f m / %.5f rad / %.1f N; separation at release %.3f m, min %.3f m\n",
+              "its mission %.1f s; latch max %.5f m / %.5f rad / %.1f N; separation at release %.3f m, min %.3f m; "
+              "hull clearance at release %.4f m, min %.4f m\n",
               p.docked_at_s, p.release_at_s, p.released_at_s, p.clear_at_s, p.separation_at_clear_m,
               p.tauv_mission_at_s, p.latch_max_displacement_m, p.latch_max_rotation_rad, p.latch_max_force_n,
-              p.separation_at_release_m, p.min_separation_back_away_m);
+              p.separation_at_release_m, p.min_separation_back_away_m, p.hull_clearance_at_release_m,
+              p.min_hull_clearance_back_away_m);
 }
 
 TEST(ProtocolTrial, SameSeedSameTimeline) {

@@ -135,6 +135,9 @@ struct ProtocolResult {
   double separation_at_release_m = std::numeric_limits<double>::quiet_NaN();
   double min_separation_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
   double separation_at_clear_m = std::numeric_limits<double>::quiet_NaN();
+  /// Hull to hull [m] (guidance::hullClearance on the true poses; exact for the shipped hulls):
+  double hull_clearance_at_release_m = std::numeric_limits<double>::quiet_NaN();
+  double min_hull_clearance_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
   int contact_periods_after_release = 0;  ///< control periods with hull contact after the release
 };
 
@@ -226,6 +229,7 @@ class Trial {
   TauvAutopilot autopilot_;
   guidance::DockingCriterion criterion_;
   Latch latch_;                    // closed at docking with protocol.dock_hold_s
+  guidance::HullGeometry hulls_;   // the vehicles' hulls, for the true hull clearance
   bool release_given_ = false;
   std::uint32_t clearances_at_release_ = 0;  // the DS's clearance count when the latch opened
   guidance::DockingMetricParams metric_;  // the guidance file's, for every docking error
