@@ -33,6 +33,7 @@ Status LatchParams::validate() const {
 Status Latch::configure(const LatchParams& p, const control::RigidBodyModel& ds, const Vec3& ds_interface,
                         const control::RigidBodyModel& tauv, const Vec3& tauv_interface, double physics_dt_s) {
   closed_ = false;
+  configured_ = false;
   if (Status s = p.validate(); !s) return s;
   if (!ds_interface.allFinite() || !tauv_interface.allFinite())
     return Status::invalid("latch: the docking interfaces must be finite");
@@ -61,10 +62,12 @@ Status Latch::configure(const LatchParams& p, const control::RigidBodyModel& ds,
   p_ = p;
   ds_if_ = ds_interface;
   tauv_if_ = tauv_interface;
+  configured_ = true;
   return Status::ok();
 }
 
 void Latch::close(const geo::KinematicState& ds, const geo::KinematicState& tauv) noexcept {
+  if (!configured_) return;
   const Quat& qt = tauv.pose.orientation;
   const Vec3 a = ds.pose.position + ds.pose.orientation * ds_if_;
   p_latched_in_tauv_ = qt.conjugate() * (a - tauv.pose.position);

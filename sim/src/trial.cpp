@@ -152,10 +152,13 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   tauv_speed_cmd_ = scenario_.tauv.speed_mps;
   next_speed_step_ = scenario_.tauv.speed_profile ? scenario_.tauv.speed_profile->step_period_s : 0.0;
   substeps_ = static_cast<int>(std::lround(scenario_.control_dt_s / scenario_.physics_dt_s));
-  if (Status s = latch_.configure(LatchParams{}, ds_->model(), ds_interface_, tauv_->model(), tauv_interface_,
-                                  scenario_.physics_dt_s);
-      !s)
-    throw std::invalid_argument(scenario_.source + ": " + s.message());
+  // Only a trial that goes on past docking latches (a stiff latch needs a short physics step).
+  if (holdsDocked()) {
+    if (Status s = latch_.configure(LatchParams{}, ds_->model(), ds_interface_, tauv_->model(), tauv_interface_,
+                                    scenario_.physics_dt_s);
+        !s)
+      throw std::invalid_argument(scenario_.source + ": protocol.dock_hold_s needs the latch: " + s.message());
+  }
 
   // The odometry filter: geometry from the vehicles, the plan from the TAUV's mission.
   estimation::TauvFilterParams fp = scenario_.filter;
@@ -464,8 +467,8 @@ void Trial::watchDocked() {
   if (r.clear_at_s >= 0.0) return;
   r.min_separation_back_away_m =
       std::min(r.min_separation_back_away_m, (sample_.ds.pose.position - sample_.tauv.pose.position).norm());
-  r.min_hull_clearance_back_away_m = std::min(
-      r.min_hull_clearance_back_away_m, guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m);
+  const double hull = guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m;
+  r.min_hull_clearance_back_away_m = std::min(r.min_hull_clearance_back_away_m, hull);
 }
 
 bool Trial::dockedAttemptDone() const {

@@ -179,13 +179,16 @@ TEST(Latch, ConfigureRefusesWhatTheStepCannotResolve) {
   Status s = l.configure(stiff, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
   ASSERT_FALSE(s);
   EXPECT_NE(s.message().find("latch.stiffness_n_per_m"), std::string::npos) << s.message();
-  EXPECT_TRUE(l.configure(stiff, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, 1e-4)) << "a shorter step resolves it";
+  EXPECT_TRUE(l.configure(stiff, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, 1e-4))
+      << "a shorter step resolves it";
   LatchParams bad;
   bad.angular_damping_ratio = 0.0;
   s = l.configure(bad, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
   ASSERT_FALSE(s);
   EXPECT_NE(s.message().find("latch.angular_damping_ratio"), std::string::npos) << s.message();
   EXPECT_FALSE(l.closed());
+  l.close(p.ds.kinematics(), p.tauv.kinematics());
+  EXPECT_FALSE(l.closed()) << "an unconfigured latch never closes";
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 namespace mobidock::sim {
@@ -179,6 +180,21 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
               p.tauv_mission_at_s, p.latch_max_displacement_m, p.latch_max_rotation_rad, p.latch_max_force_n,
               p.separation_at_release_m, p.min_separation_back_away_m, p.hull_clearance_at_release_m,
               p.min_hull_clearance_back_away_m);
+}
+
+TEST(ProtocolTrial, ALatchTheStepCannotResolveIsRefusedOnlyWhenItIsUsed) {
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.physics_dt_s = 0.05;  // the latch's natural frequency x 0.05 s > 0.5
+  try {
+    Trial t(s, TrialOptions{});
+    ADD_FAILURE() << "a latch the physics step cannot resolve was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("protocol.dock_hold_s needs the latch: latch.stiffness_n_per_m"),
+              std::string::npos)
+        << e.what();
+  }
+  s.protocol.dock_hold_s.reset();  // ends at docking: no latch, the step is fine
+  EXPECT_NO_THROW(Trial(s, TrialOptions{}));
 }
 
 TEST(ProtocolTrial, SameSeedSameTimeline) {

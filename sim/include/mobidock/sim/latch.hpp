@@ -57,7 +57,7 @@ class Latch {
                                  const control::RigidBodyModel& tauv, const Vec3& tauv_interface, double physics_dt_s);
 
   /// Closes at these states: the DS's interface and orientation relative to the TAUV become
-  /// the latched pose. Real-time safe.
+  /// the latched pose. Does nothing before a successful configure(). Real-time safe.
   void close(const geo::KinematicState& ds, const geo::KinematicState& tauv) noexcept;
   /// Opens: no wrench from now on. Real-time safe.
   void open() noexcept { closed_ = false; }
@@ -73,6 +73,7 @@ class Latch {
   LatchParams p_;
   Vec3 ds_if_ = Vec3::Zero(), tauv_if_ = Vec3::Zero();
   Vec3 c_ = Vec3::Zero(), c_r_ = Vec3::Zero();
+  bool configured_ = false;
   bool closed_ = false;
   Vec3 p_latched_in_tauv_ = Vec3::Zero();  // the DS interface's latched place, TAUV frame
   Quat q_tauv_from_ds_ = Quat::Identity();
