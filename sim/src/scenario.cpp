@@ -200,6 +200,12 @@ Status Scenario::validateProtocol() const {
   if (protocol.dock_hold_s) {
     if (Status s = requireRange("protocol.dock_hold_s", *protocol.dock_hold_s, Range::aboveLow(0.0, 86400.0, "s")); !s)
       return s;
+    // The machines' docked timeout (protocol::ProtocolParams::docked_timeout_s) must leave
+    // room for the release: at or past it the DS leaves docked by its timeout, not a release.
+    if (!(*protocol.dock_hold_s < protocol.params.docked_timeout_s))
+      return bad("protocol.dock_hold_s: " + formatNumber(*protocol.dock_hold_s) +
+                 " s must be below protocol.params.docked_timeout_s (" + formatNumber(protocol.params.docked_timeout_s) +
+                 " s), the machines' docked timeout");
   }
   if (restrictions.sv_position) {
     const auto& [x, y] = *restrictions.sv_position;

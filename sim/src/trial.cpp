@@ -430,10 +430,19 @@ void Trial::releaseIfDue() {
     return;
   // The SV's mission executive releases once its machine knows the pair is docked (the DS's
   // Docked message crosses the link first); until then it waits.
-  if (sv_onboard_->machine().state() != protocol::State::kDocked) return;
-  release_given_ = true;
-  r.release_at_s = t_;
+  if (sv_onboard_->machine().state() != protocol::State::kDocked || release_failed_) return;
+  // The executive reads the SV's reply: a refused release is tried again at the next control
+  // periods, kMaxReleaseTries in all, then the trial ends aborted (step()) naming the reply.
+  constexpr int kMaxReleaseTries = 5;
+  ++r.release_tries;
   sv_onboard_->receive(onboard::ExecCommand{onboard::ExecCommandKind::kRelease, protocol::Reason::kNone, {}}, t_);
+  const onboard::ExecStatus& e = sv_onboard_->outputs().exec;
+  if (e.last_command == onboard::ExecCommandKind::kRelease && e.last_reply == onboard::ExecReply::kAccepted) {
+    release_given_ = true;
+    r.release_at_s = t_;
+  } else if (r.release_tries >= kMaxReleaseTries) {
+    release_failed_ = true;
+  }
 }
 
 void Trial::dockedAfterDs(const onboard::DsOutputs& out) {
@@ -445,6 +454,8 @@ void Trial::dockedAfterDs(const onboard::DsOutputs& out) {
     // DS opens its latch before it backs away.
     latch_.open();
     r.released_at_s = t_;
+    for (std::size_t i = 0; i < out.protocol.event_count; ++i)
+      if (out.protocol.events[i].from == protocol::State::kDocked) r.latch_opened_by = out.protocol.events[i].trigger;
     r.separation_at_release_m = sep;
     r.min_separation_back_away_m = sep;
     r.hull_clearance_at_release_m = guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m;
@@ -479,6 +490,10 @@ bool Trial::dockedAttemptDone() const {
   for (const protocol::Machine* m : {&ds_onboard_->machine(), &tauv_onboard_->machine(), &sv_onboard_->machine()})
     if (m->state() != protocol::State::kDone) return false;
   return link_->inFlight() == 0;
+}
+
+bool Trial::releasedByTheRelease() const {
+  return release_given_ && result_.protocol.latch_opened_by == protocol::Trigger::kOpRelease;
 }
 
 void Trial::updateTauvCommand(double t) {
@@ -624,6 +639,18 @@ bool Trial::step() {
       if (tauv_onboard_) closeLatch(sample_.ds, sample_.tauv);  // records the DS's docked entry
       finish(Outcome::kDocked, "interfaces within tolerance for " + formatNumber(scenario_.success.hold_s) + " s");
     }
+  } else if (release_failed_) {
+    finish(Outcome::kAborted, std::string("the SV refused the release: ") +
+                                  onboard::toString(sv_onboard_->outputs().exec.last_reply));
+  } else if (holdsDocked() && dockedAttemptDone() && !releasedByTheRelease()) {
+    // Docked, then every party done, but not through the release (the DS's docked timeout ran
+    // out first, or the release never arrived): no docking held and released.
+    const ProtocolResult& pr = result_.protocol;
+    finish(Outcome::kAborted,
+           std::string(pr.latch_opened_by == protocol::Trigger::kTimeout ? "docked timeout" : "latch opened") +
+               ", no release: the DS left docked by " + protocol::toString(pr.latch_opened_by) + " at " +
+               formatNumber(pr.released_at_s) + " s" +
+               (release_given_ ? ", the release given at " + formatNumber(pr.release_at_s) + " s" : ""));
   } else if (holdsDocked() && dockedAttemptDone()) {
     const ProtocolResult& pr = result_.protocol;
     finish(Outcome::kDocked, "docked at " + formatNumber(pr.docked_at_s) + " s, released at " +

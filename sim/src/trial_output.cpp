@@ -79,6 +79,8 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
     d.set("hull_clearance_at_release_m", p.hull_clearance_at_release_m);
     d.set("min_hull_clearance_back_away_m", p.min_hull_clearance_back_away_m);
     d.set("contact_periods_after_release", p.contact_periods_after_release);
+    d.set("latch_opened_by", p.latch_opened_by == protocol::Trigger::kCount ? "none" : protocol::toString(p.latch_opened_by));
+    d.set("release_tries", p.release_tries);
     j.setObject("docked", d);
   }
   j.set("plans", p.plans);

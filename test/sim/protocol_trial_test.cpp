@@ -149,6 +149,7 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
   EXPECT_GT(p.clear_at_s, p.released_at_s);
   EXPECT_GE(p.tauv_mission_at_s, p.released_at_s);
   EXPECT_LE(p.tauv_mission_at_s, r.sim_time_s);
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kOpRelease) << "the release opened the latch";
   EXPECT_GT(latched_periods, static_cast<int>(hold_s / s.control_dt_s) - 1);
   EXPECT_EQ(max_latched_thrust, 0.0) << "the DS does not fight the latch";
   EXPECT_LT(p.latch_max_displacement_m, 0.005);
@@ -180,6 +181,35 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
               p.tauv_mission_at_s, p.latch_max_displacement_m, p.latch_max_rotation_rad, p.latch_max_force_n,
               p.separation_at_release_m, p.min_separation_back_away_m, p.hull_clearance_at_release_m,
               p.min_hull_clearance_back_away_m);
+}
+
+TEST(ProtocolTrial, ADockedTimeoutBeforeTheReleaseEndsAborted) {
+  // The machines' docked timeout (5 s) runs out before the release, given 4.9 s after the
+  // docking, can cross the link (0.5 s at least): the DS's machine leaves docked by its
+  // timeout, not by a release, and every party still ends done. That is no docking held and
+  // released: aborted (it ended docked before).
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.protocol.params.docked_timeout_s = 5.0;
+  s.protocol.dock_hold_s = 4.9;
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_GE(p.docked_at_s, 0.0) << oneLine(r, 0.0);
+  EXPECT_GE(p.released_at_s, 0.0) << "the latch opened when the DS's machine left docked";
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kTimeout);
+  EXPECT_EQ(r.outcome, Outcome::kAborted) << oneLine(r, 0.0);
+  EXPECT_NE(r.reason.find("docked timeout"), std::string::npos) << r.reason;
+}
+
+TEST(ProtocolTrial, TheDockHoldMustBeShorterThanTheDockedTimeout) {
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.protocol.params.docked_timeout_s = 30.0;  // dock_hold_s is 30
+  const Status st = s.validate();
+  EXPECT_FALSE(st.isOk());
+  EXPECT_NE(st.message().find("protocol.dock_hold_s"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("docked_timeout_s"), std::string::npos) << st.message();
+  s.protocol.params.docked_timeout_s = 30.5;
+  EXPECT_TRUE(s.validate().isOk()) << s.validate().message();
 }
 
 TEST(ProtocolTrial, ALatchTheStepCannotResolveIsRefusedOnlyWhenItIsUsed) {

@@ -139,6 +139,10 @@ struct ProtocolResult {
   double hull_clearance_at_release_m = std::numeric_limits<double>::quiet_NaN();
   double min_hull_clearance_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
   int contact_periods_after_release = 0;  ///< control periods with hull contact after the release
+  /// The DS machine's trigger out of docked (the latch opened): kOpRelease for the release;
+  /// a docked timeout, a cancel or a lost link otherwise. kCount while latched or never docked.
+  protocol::Trigger latch_opened_by = protocol::Trigger::kCount;
+  int release_tries = 0;  ///< the SV executive's release commands (retried while refused)
 };
 
 struct TrialResult {
@@ -206,6 +210,7 @@ class Trial {
   void dockedAfterDs(const onboard::DsOutputs& out);  // latch opening, clearance, TAUV mission
   void watchDocked();                                 // after the physics: back-away figures
   bool dockedAttemptDone() const;  // released, clear, every party done, TAUV on its mission
+  bool releasedByTheRelease() const;  // the release given and the DS left docked by it
 
   Scenario scenario_;
   TrialOptions options_;
@@ -231,6 +236,7 @@ class Trial {
   Latch latch_;                    // closed at docking with protocol.dock_hold_s
   guidance::HullGeometry hulls_;   // the vehicles' hulls, for the true hull clearance
   bool release_given_ = false;
+  bool release_failed_ = false;  // the SV refused every try: the trial ends aborted
   std::uint32_t clearances_at_release_ = 0;  // the DS's clearance count when the latch opened
   guidance::DockingMetricParams metric_;  // the guidance file's, for every docking error
   Vec3 ds_interface_ = Vec3::Zero(), tauv_interface_ = Vec3::Zero(), dock_offset_ = Vec3::Zero();
