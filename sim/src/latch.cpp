@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/latch.hpp"
 
+#include "mobidock/geo/frames.hpp"
+
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace mobidock::sim {
@@ -19,6 +24,33 @@ double inverseMassAt(const control::Mat6& M, const Vec3& r, int i) {
 }
 
 }  // namespace
+
+double coupledOmegaMax(const LatchParams& p, const control::Mat6& ds_mass, const Vec3& ds_interface,
+                       const control::Mat6& tauv_mass, const Vec3& tauv_interface) {
+  // The pair as one linear 12-DOF system about the docked pose (body axes aligned; the docked
+  // pose is within the docking tolerance of that): generalized coordinates q = [x_ds, theta_ds,
+  // x_tauv, theta_tauv], small. The latch's relative displacement at the interfaces is J q,
+  //   d = dx_ds - [r_a]x dtheta_ds - dx_tauv + [r_b]x dtheta_tauv,   theta = dtheta_ds - dtheta_tauv,
+  // and its stiffness K = J^T diag(k I, k_r I) J. The modes solve K phi = omega^2 M phi with
+  // M = diag(M_ds, M_tauv) (rigid body plus added mass). A per-axis estimate misses the modes
+  // the lever arms couple (the TAUV's roll with sway through its interface's height).
+  Eigen::Matrix<double, 6, 12> J = Eigen::Matrix<double, 6, 12>::Zero();
+  J.block<3, 3>(0, 0) = geo::Mat3::Identity();
+  J.block<3, 3>(0, 3) = -geo::skew(ds_interface);
+  J.block<3, 3>(0, 6) = -geo::Mat3::Identity();
+  J.block<3, 3>(0, 9) = geo::skew(tauv_interface);
+  J.block<3, 3>(3, 3) = geo::Mat3::Identity();
+  J.block<3, 3>(3, 9) = -geo::Mat3::Identity();
+  Vec6 kl;
+  kl << Vec3::Constant(p.stiffness_n_per_m), Vec3::Constant(p.angular_stiffness_nm_per_rad);
+  const Eigen::Matrix<double, 12, 12> K = J.transpose() * kl.asDiagonal() * J;
+  Eigen::Matrix<double, 12, 12> M = Eigen::Matrix<double, 12, 12>::Zero();
+  M.topLeftCorner<6, 6>() = 0.5 * (ds_mass + ds_mass.transpose());
+  M.bottomRightCorner<6, 6>() = 0.5 * (tauv_mass + tauv_mass.transpose());
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> es(K, M, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
 
 Status LatchParams::validate() const {
   using config::Range;
@@ -41,24 +73,21 @@ Status Latch::configure(const LatchParams& p, const control::RigidBodyModel& ds,
     return Status::invalid("latch: physics_dt_s must be finite and > 0");
   const control::Mat6& Md = ds.massMatrix();
   const control::Mat6& Mt = tauv.massMatrix();
-  double omega_max = 0.0, omega_r_max = 0.0;
   for (int i = 0; i < 3; ++i) {
     // The pair's effective mass at the interface: the two bodies in series.
     const double m = 1.0 / (inverseMassAt(Md, ds_interface, i) + inverseMassAt(Mt, tauv_interface, i));
     const double I = 1.0 / (1.0 / Md(3 + i, 3 + i) + 1.0 / Mt(3 + i, 3 + i));
     c_(i) = 2.0 * p.damping_ratio * std::sqrt(p.stiffness_n_per_m * m);
     c_r_(i) = 2.0 * p.angular_damping_ratio * std::sqrt(p.angular_stiffness_nm_per_rad * I);
-    omega_max = std::max(omega_max, std::sqrt(p.stiffness_n_per_m / m));
-    omega_r_max = std::max(omega_r_max, std::sqrt(p.angular_stiffness_nm_per_rad / I));
   }
-  const auto tooStiff = [&](const char* key, double omega) {
-    return Status::invalid(std::string("latch.") + key + ": natural frequency " + std::to_string(omega) +
-                           " rad/s x physics_dt_s " + std::to_string(physics_dt_s) + " s exceeds " +
-                           std::to_string(LatchParams::kMaxOmegaDt) + "; soften it or shorten the step");
-  };
-  if (omega_max * physics_dt_s > LatchParams::kMaxOmegaDt) return tooStiff("stiffness_n_per_m", omega_max);
-  if (omega_r_max * physics_dt_s > LatchParams::kMaxOmegaDt)
-    return tooStiff("angular_stiffness_nm_per_rad", omega_r_max);
+  // The step must resolve the coupled pair's highest mode, not only each axis's.
+  const double omega = coupledOmegaMax(p, Md, ds_interface, Mt, tauv_interface);
+  if (!(omega * physics_dt_s <= LatchParams::kMaxOmegaDt))
+    return Status::invalid("latch.stiffness_n_per_m / latch.angular_stiffness_nm_per_rad: the pair's highest mode " +
+                           std::to_string(omega) + " rad/s x physics_dt_s " + std::to_string(physics_dt_s) +
+                           " s exceeds " + std::to_string(LatchParams::kMaxOmegaDt) +
+                           "; soften the latch or shorten the step");
+  omega_max_ = omega;
   p_ = p;
   ds_if_ = ds_interface;
   tauv_if_ = tauv_interface;

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -169,6 +171,58 @@ TEST(Latch, OpenedTheBodiesPart) {
   // The TAUV (10 N on 31 kg) runs ahead of a DS (zero thrust) coasting to rest.
   EXPECT_GT(p.deflection().norm(), 2.0);
   EXPECT_LT(p.deflection().x(), -2.0) << "the DS is left behind";
+}
+
+// The pair's highest natural frequency [rad/s], found without the latch's own estimate: the
+// 12x12 stiffness by central differences of Latch::update's wrench (zero velocities) over
+// small moves of each body along and about its axes (body frames = local, heading 0), then
+// the eigenvalues of M^-1 K (general, not self-adjoint, solver).
+double numericalOmegaMax(const LatchParams& lp) {
+  Pair p(0.0, Vec3::Zero(), lp);
+  const geo::KinematicState ds0 = p.ds.kinematics(), tauv0 = p.tauv.kinematics();
+  const auto wrench = [&](int j, double h) {
+    geo::KinematicState ds = ds0, tauv = tauv0;
+    geo::KinematicState& k = j < 6 ? ds : tauv;
+    const int i = j % 6;
+    if (i < 3) k.pose.position(i) += h;
+    else k.pose.orientation = k.pose.orientation * Quat(Eigen::AngleAxisd(h, Vec3::Unit(i - 3)));
+    const LatchReport r = p.latch.update(ds, tauv);
+    Eigen::Matrix<double, 12, 1> q;
+    q << r.wrench_ds_body, r.wrench_tauv_body;
+    return q;
+  };
+  constexpr double h = 1e-6;
+  Eigen::Matrix<double, 12, 12> K, M = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int j = 0; j < 12; ++j) K.col(j) = -(wrench(j, h) - wrench(j, -h)) / (2.0 * h);
+  M.topLeftCorner<6, 6>() = p.ds.model().massMatrix();
+  M.bottomRightCorner<6, 6>() = p.tauv.model().massMatrix();
+  const Eigen::EigenSolver<Eigen::Matrix<double, 12, 12>> es(M.inverse() * K, false);
+  double lambda = 0.0;
+  for (int i = 0; i < 12; ++i) lambda = std::max(lambda, es.eigenvalues()(i).real());
+  return std::sqrt(lambda);
+}
+
+TEST(Latch, TheStepResolvesTheCoupledPairsHighestMode) {
+  // The lever arms couple the axes (the TAUV's roll with sway through its interface's height):
+  // the default latch's highest mode x the trial's step must be within kMaxOmegaDt, and a
+  // latch whose highest mode is not is refused, however its per-axis frequencies look.
+  const double omega = numericalOmegaMax(LatchParams{});
+  std::printf("latch (default, shipped vehicles): coupled highest mode %.2f rad/s, x dt %.3f (limit %.2f)\n", omega,
+              omega * kDt, LatchParams::kMaxOmegaDt);
+  RecordProperty("omega_max_rad_per_s", std::to_string(omega));
+  EXPECT_LE(omega * kDt, LatchParams::kMaxOmegaDt);
+  Pair p;
+  EXPECT_NEAR(p.latch.omegaMax(), omega, 1e-4 * omega) << "configure()'s generalized eigenproblem";
+  for (const double over : {1.02, 1.1}) {
+    // Both stiffnesses scaled: omega scales with the square root.
+    const double scale = std::pow(over * LatchParams::kMaxOmegaDt / (omega * kDt), 2);
+    LatchParams lp;
+    lp.stiffness_n_per_m *= scale;
+    lp.angular_stiffness_nm_per_rad *= scale;
+    Latch l;
+    const Status s = l.configure(lp, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
+    EXPECT_FALSE(s) << "highest mode x dt " << over * LatchParams::kMaxOmegaDt << " accepted";
+  }
 }
 
 TEST(Latch, ConfigureRefusesWhatTheStepCannotResolve) {

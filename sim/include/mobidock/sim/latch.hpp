@@ -18,7 +18,8 @@
 /// (reduced mass of the two bodies with their added mass and the lever arm of the interface
 /// about each CG), likewise c_r,i from the reduced inertias. A static load F deflects the
 /// latch by F / k (the unit test checks it); configure() refuses a stiffness whose natural
-/// frequency the physics step cannot resolve (omega dt > kMaxOmegaDt).
+/// frequency the physics step cannot resolve (omega dt > kMaxOmegaDt), omega the coupled
+/// pair's highest mode (coupledOmegaMax), not a per-axis estimate.
 
 #include "mobidock/config/range.hpp"
 #include "mobidock/control/rigid_body_model.hpp"
@@ -32,7 +33,7 @@ struct LatchParams {
   static constexpr double kMaxOmegaDt = 0.5;  ///< natural frequency x physics step, at most
   double stiffness_n_per_m = 2.0e4;           ///< [N/m] k, (0, 1e7]
   double damping_ratio = 1.0;                 ///< zeta of each translational axis, (0, 2]
-  double angular_stiffness_nm_per_rad = 500.0;  ///< [N m/rad] k_r, (0, 1e6]
+  double angular_stiffness_nm_per_rad = 350.0;  ///< [N m/rad] k_r, (0, 1e6]
   double angular_damping_ratio = 1.0;           ///< zeta of each rotational axis, (0, 2]
   [[nodiscard]] Status validate() const;
 };
@@ -47,6 +48,13 @@ struct LatchReport {
   Vec6 wrench_ds_body = Vec6::Zero();    ///< on the DS, its body frame
   Vec6 wrench_tauv_body = Vec6::Zero();  ///< on the TAUV, its body frame
 };
+
+/// [rad/s] The highest natural frequency of the latched pair, undamped: the generalized
+/// eigenproblem K phi = omega^2 M phi of the two bodies' 12 degrees of freedom (mass matrices
+/// with added mass, body frames; the interfaces in each body frame) coupled by the latch's
+/// stiffness at the interfaces, body axes aligned. NaN if the solver fails. Not real-time safe.
+double coupledOmegaMax(const LatchParams& p, const control::Mat6& ds_mass, const Vec3& ds_interface,
+                       const control::Mat6& tauv_mass, const Vec3& tauv_interface);
 
 class Latch {
  public:
@@ -66,6 +74,8 @@ class Latch {
   /// The latch's wrench at these states (zero when open). Real-time safe.
   LatchReport update(const geo::KinematicState& ds, const geo::KinematicState& tauv) const noexcept;
 
+  /// [rad/s] the coupled pair's highest natural frequency (coupledOmegaMax), after configure().
+  double omegaMax() const noexcept { return omega_max_; }
   const Vec3& damping() const noexcept { return c_; }          ///< c_i [N s/m], TAUV axes
   const Vec3& angularDamping() const noexcept { return c_r_; }  ///< c_r,i [N m s/rad], TAUV axes
 
@@ -73,6 +83,7 @@ class Latch {
   LatchParams p_;
   Vec3 ds_if_ = Vec3::Zero(), tauv_if_ = Vec3::Zero();
   Vec3 c_ = Vec3::Zero(), c_r_ = Vec3::Zero();
+  double omega_max_ = 0.0;
   bool configured_ = false;
   bool closed_ = false;
   Vec3 p_latched_in_tauv_ = Vec3::Zero();  // the DS interface's latched place, TAUV frame
