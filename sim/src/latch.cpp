@@ -55,10 +55,11 @@ double coupledOmegaMax(const LatchParams& p, const control::Mat6& ds_mass, const
 Status LatchParams::validate() const {
   using config::Range;
   return config::requireRanges({{"stiffness_n_per_m", stiffness_n_per_m, Range::aboveLow(0.0, 1e7, "N/m")},
-                                {"damping_ratio", damping_ratio, Range::aboveLow(0.0, 2.0, "")},
+                                {"damping_ratio", damping_ratio, Range::closed(kMinDampingRatio, kMaxDampingRatio, "")},
                                 {"angular_stiffness_nm_per_rad", angular_stiffness_nm_per_rad,
                                  Range::aboveLow(0.0, 1e6, "N m/rad")},
-                                {"angular_damping_ratio", angular_damping_ratio, Range::aboveLow(0.0, 2.0, "")}},
+                                {"angular_damping_ratio", angular_damping_ratio,
+                                 Range::closed(kMinDampingRatio, kMaxDampingRatio, "")}},
                                "latch.");
 }
 

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace mobidock::sim {
@@ -223,6 +224,104 @@ TEST(Latch, TheStepResolvesTheCoupledPairsHighestMode) {
     const Status s = l.configure(lp, p.ds.model(), p.ds_if, p.tauv.model(), p.tauv_if, kDt);
     EXPECT_FALSE(s) << "highest mode x dt " << over * LatchParams::kMaxOmegaDt << " accepted";
   }
+}
+
+// The bodies in vacuum: no damping, lift, fins or restoring (weight = buoyancy, the centre of
+// buoyancy at the CG); the added mass stays (inertia, in the energy 1/2 nu^T M nu).
+VehicleDescription inVacuum(VehicleDescription d) {
+  d.body.linear_damping.setZero();
+  d.body.quadratic_damping.setZero();
+  d.body.buoyancy_n = d.body.weight_n;
+  d.body.cob_in_body.setZero();
+  d.hull_lift.reset();
+  d.fins.clear();
+  d.linear_damping_fade_s_per_m = 0.0;
+  return d;
+}
+
+// A free oscillation of the latched pair in vacuum, integrated as the trial does (the latch's
+// wrench held through each body's RK4 step). The energy (kinetic + the latch's springs) of a
+// damped pair may wobble within a step of the discrete scheme, but its envelope must fall:
+// the largest rise of the energy's maximum over a window of 50 steps (0.5 s, several periods
+// of every latch mode) against the window before, relative; <= 0 when it never rises.
+// Windows whose maximum is below 1e-10 of the start are not compared (rounding).
+double largestEnergyRise(const LatchParams& lp, int windows) {
+  const VehicleDescription dd = inVacuum(loadVehicleUrdf(std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/ds.urdf"));
+  const VehicleDescription td = inVacuum(loadVehicleUrdf(std::string(MOBIDOCK_SOURCE_DIR) + "/urdf/tauv.urdf"));
+  SimBody ds(dd), tauv(td);
+  const Vec3 ds_if = dd.docking_interface->position, tauv_if = td.docking_interface->position;
+  BodyState t;
+  t.position = Vec3(0, 0, -20);
+  tauv.setState(t);
+  BodyState d = t;
+  d.position = t.position + tauv_if - ds_if;
+  ds.setState(d);
+  Latch latch;
+  const Status st = latch.configure(lp, ds.model(), ds_if, tauv.model(), tauv_if, kDt);
+  EXPECT_TRUE(st) << st.message();
+  latch.close(ds.kinematics(), tauv.kinematics());
+  // Released from a deflection on every axis: 3 mm and 10 mrad, the DS only.
+  d.position += Vec3(0.003, -0.003, 0.002);
+  d.orientation = Quat(Eigen::AngleAxisd(0.01, Vec3(1, 1, 1).normalized()));
+  ds.setState(d);
+  const auto energy = [&] {
+    const LatchReport r = latch.update(ds.kinematics(), tauv.kinematics());
+    return ds.energy() + tauv.energy() + 0.5 * lp.stiffness_n_per_m * r.displacement_m * r.displacement_m +
+           0.5 * lp.angular_stiffness_nm_per_rad * r.rotation_rad * r.rotation_rad;
+  };
+  const CurrentField still;
+  const double e0 = energy();
+  double prev_max = 0.0, rise = -1.0;
+  int i = 0;
+  for (int w = 0; w < windows; ++w) {
+    double win_max = 0.0;
+    for (int j = 0; j < 50; ++j, ++i) {
+      const LatchReport r = latch.update(ds.kinematics(), tauv.kinematics());
+      ds.step(i * kDt, kDt, still, r.wrench_ds_body);
+      tauv.step(i * kDt, kDt, still, r.wrench_tauv_body);
+      win_max = std::max(win_max, energy());
+    }
+    if (!std::isfinite(win_max)) return std::numeric_limits<double>::infinity();
+    if (win_max < 1e-10 * e0) break;
+    if (w == 0) {  // the first window against the start: see the test
+      prev_max = win_max;
+      continue;
+    }
+    rise = std::max(rise, (win_max - prev_max) / prev_max);
+    prev_max = win_max;
+  }
+  return rise;
+}
+
+TEST(Latch, AFreeOscillationNeverGainsEnergyAtTheLimitsValidateAccepts) {
+  // The stiffest latch the step accepts (its highest mode x dt just under kMaxOmegaDt) with
+  // the least damping validate() accepts, and with the most: the energy's envelope never
+  // rises. Not the energy step by step: with the force held through a step the first step
+  // from rest alone lifts a mode's energy by about (omega dt)^4 / 4 (1.6 % at 0.5; here 0.28 %
+  // of the whole), which is the scheme, not a growth; the first window is therefore not
+  // compared with the start. Measured with the bounds relaxed (the test's loop over zeta):
+  // zeta 0.05 gains (envelope x 15.8 in one window, growing without end), 0.1 to 1.45 decay,
+  // 1.5 diverges (the damping's explicit limit, zeta omega dt < 1 for one axis, lower for the
+  // coupled pair).
+  const double omega = numericalOmegaMax(LatchParams{});
+  const double scale = std::pow(0.999 * LatchParams::kMaxOmegaDt / (omega * kDt), 2);
+  for (const double zeta : {LatchParams::kMinDampingRatio, LatchParams::kMaxDampingRatio}) {
+    LatchParams lp;
+    lp.stiffness_n_per_m *= scale;
+    lp.angular_stiffness_nm_per_rad *= scale;
+    lp.damping_ratio = lp.angular_damping_ratio = zeta;
+    ASSERT_TRUE(lp.validate()) << lp.validate().message();
+    const double rise = largestEnergyRise(lp, 40);
+    std::printf("latch in vacuum, omega dt %.3f, zeta %.2f: largest rise of the energy's envelope %.3g\n",
+                0.999 * LatchParams::kMaxOmegaDt, zeta, rise);
+    EXPECT_LE(rise, 1e-9) << "zeta " << zeta;
+  }
+  LatchParams low;
+  low.damping_ratio = low.angular_damping_ratio = 0.2;
+  EXPECT_FALSE(low.validate()) << "below the bound";
+  LatchParams high;
+  high.angular_damping_ratio = 1.3;
+  EXPECT_FALSE(high.validate()) << "above the bound";
 }
 
 TEST(Latch, ConfigureRefusesWhatTheStepCannotResolve) {

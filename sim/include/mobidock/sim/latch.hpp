@@ -31,10 +31,19 @@ namespace mobidock::sim {
 
 struct LatchParams {
   static constexpr double kMaxOmegaDt = 0.5;  ///< natural frequency x physics step, at most
+  /// The damping ratio's bounds. The latch's wrench is held through each body's RK4 step;
+  /// for one axis that scheme's amplification matrix has determinant 1 - 2 zeta w h + (w h)^2/2
+  /// and 1 + trace + det = 4 (1 - zeta w h), so it adds energy for zeta < w h / 4 (0.125 at
+  /// w h = 0.5) and diverges for zeta w h >= 1 (zeta 2 at 0.5). The coupled pair's per-axis
+  /// damping is not modal: measured at w h = 0.499 (latch test, free oscillation in vacuum,
+  /// bounds relaxed) zeta 0.05 gains, 1.5 diverges, 0.1 to 1.45 decay. [0.3, 1.2] keeps a
+  /// margin on both sides; the test checks both limits.
+  static constexpr double kMinDampingRatio = 0.3;
+  static constexpr double kMaxDampingRatio = 1.2;
   double stiffness_n_per_m = 2.0e4;           ///< [N/m] k, (0, 1e7]
-  double damping_ratio = 1.0;                 ///< zeta of each translational axis, (0, 2]
+  double damping_ratio = 1.0;                 ///< zeta of each translational axis, [0.3, 1.2]
   double angular_stiffness_nm_per_rad = 350.0;  ///< [N m/rad] k_r, (0, 1e6]
-  double angular_damping_ratio = 1.0;           ///< zeta of each rotational axis, (0, 2]
+  double angular_damping_ratio = 1.0;           ///< zeta of each rotational axis, [0.3, 1.2]
   [[nodiscard]] Status validate() const;
 };
 
