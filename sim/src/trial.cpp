@@ -222,6 +222,12 @@ void Trial::finish(Outcome o, const std::string& reason) {
   result_.reason = reason;
   result_.sim_time_s = t_;
   result_.terminal_error_m = sample_.error.position_m;
+  if (result_.protocol.docked_at_s >= 0.0) {
+    // Docked and gone on (released, backed away): the trial's docking error is the one at
+    // docking; the end's is that of a pair 20-odd m apart.
+    result_.protocol.error_at_end_m = sample_.error.position_m;
+    if (o == Outcome::kDocked) result_.terminal_error_m = result_.protocol.error_at_dock_m;
+  }
   result_.measurements = bus_->counters();
   result_.filter = ds_onboard_->filterCounters();
   result_.envelope = ds_onboard_->envelopeCounters();
@@ -413,6 +419,7 @@ void Trial::finishProtocol() {
 void Trial::closeLatch(const geo::KinematicState& ds, const geo::KinematicState& tauv) {
   ProtocolResult& r = result_.protocol;
   r.docked_at_s = t_;
+  r.error_at_dock_m = sample_.error.position_m;  // the states the criterion accepted
   // The DS's docked entry, recorded here: its machine reports it only at its next step, which
   // a trial ending at docking never makes (record() skips the machine's own copy).
   if (r.timeline.size() < ProtocolResult::kMaxTimeline)

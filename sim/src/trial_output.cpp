@@ -81,6 +81,8 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
     d.set("contact_periods_after_release", p.contact_periods_after_release);
     d.set("latch_opened_by", p.latch_opened_by == protocol::Trigger::kCount ? "none" : protocol::toString(p.latch_opened_by));
     d.set("release_tries", p.release_tries);
+    d.set("error_at_dock_m", p.error_at_dock_m);
+    d.set("error_at_end_m", p.error_at_end_m);
     j.setObject("docked", d);
   }
   j.set("plans", p.plans);

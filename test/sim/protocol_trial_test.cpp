@@ -155,6 +155,10 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
   EXPECT_LT(p.latch_max_displacement_m, 0.005);
   EXPECT_LT(p.latch_max_rotation_rad, geo::degToRad(0.5));
   EXPECT_LT(max_latched_error_m, s.success.max_distance_m) << "the pair stays docked while latched";
+  // The trial's docking error is the one at docking, not the 20-odd m of the end.
+  EXPECT_LT(p.error_at_dock_m, s.success.max_distance_m);
+  EXPECT_DOUBLE_EQ(r.terminal_error_m, p.error_at_dock_m);
+  EXPECT_GT(p.error_at_end_m, onboard::DisengageParams{}.clearance_m - 1.0);
   // The back-away: never closer than at the release, out to the clearance (10 m, CG to CG).
   EXPECT_GE(p.min_separation_back_away_m, p.separation_at_release_m - 1e-9);
   EXPECT_GE(p.separation_at_clear_m, onboard::DisengageParams{}.clearance_m - 1.0);
@@ -172,7 +176,8 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
   for (const State st : p.final_state) EXPECT_EQ(st, State::kDone);
   EXPECT_EQ(p.last_outcome, protocol::Outcome::kDone);
   const std::string json = summaryJson(r, 0.0).dump();
-  for (const char* key : {"\"docked_at_s\"", "\"released_at_s\"", "\"clear_at_s\"", "\"min_separation_back_away_m\""})
+  for (const char* key : {"\"docked_at_s\"", "\"released_at_s\"", "\"clear_at_s\"", "\"min_separation_back_away_m\"",
+                          "\"error_at_dock_m\"", "\"error_at_end_m\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   std::printf("dock_and_release: docked %.1f s, release %.1f s, latch opened %.1f s, clear %.1f s (%.2f m), TAUV on "
               "its mission %.1f s; latch max %.5f m / %.5f rad / %.1f N; separation at release %.3f m, min %.3f m; "

@@ -143,6 +143,10 @@ struct ProtocolResult {
   /// a docked timeout, a cancel or a lost link otherwise. kCount while latched or never docked.
   protocol::Trigger latch_opened_by = protocol::Trigger::kCount;
   int release_tries = 0;  ///< the SV executive's release commands (retried while refused)
+  /// The docking error (interface to interface, dockingError) when the latch closed and at
+  /// the trial's end [m]; NaN = not docked. A docked trial's terminal_error_m is the former.
+  double error_at_dock_m = std::numeric_limits<double>::quiet_NaN();
+  double error_at_end_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct TrialResult {
