@@ -427,7 +427,10 @@ void Trial::closeLatch(const geo::KinematicState& ds, const geo::KinematicState&
                           protocol::Trigger::kCmdLatched});
   else
     ++r.timeline_dropped;
-  if (holdsDocked()) latch_.close(ds, tauv);
+  if (holdsDocked()) {
+    r.dock_hold_s = *scenario_.protocol.dock_hold_s;
+    latch_.close(ds, tauv);
+  }
 }
 
 void Trial::releaseIfDue() {

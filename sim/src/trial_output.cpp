@@ -62,9 +62,10 @@ io::JsonSummary protocolJson(const ProtocolResult& p) {
   j.set("approach_at_s", p.approach_at_s);
   j.set("latched", p.latched);
   j.set("latch_refused", static_cast<std::int64_t>(p.latch_refused));
-  if (p.release_at_s >= 0.0 || p.released_at_s >= 0.0) {
+  if (p.dock_hold_s >= 0.0 && p.docked_at_s >= 0.0) {  // latched: released or not (a timeout, a cancel)
     // The docked phase (protocol.dock_hold_s; docs/protocol.md, "The latch in the simulator").
     io::JsonSummary d;
+    d.set("dock_hold_s", p.dock_hold_s);
     d.set("docked_at_s", p.docked_at_s);
     d.set("release_at_s", p.release_at_s);
     d.set("released_at_s", p.released_at_s);

@@ -206,6 +206,27 @@ TEST(ProtocolTrial, ADockedTimeoutBeforeTheReleaseEndsAborted) {
   EXPECT_NE(r.reason.find("docked timeout"), std::string::npos) << r.reason;
 }
 
+TEST(ProtocolTrial, ATimeoutWhileLatchedKeepsTheDockedObject) {
+  // duration_s runs out 14 s into the 30 s hold: the trial times out latched, and its
+  // summary still says when it docked and what the latch did (it lost the docked object).
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.duration_s = 160.0;  // docked at 146.0 s (the DockedLatched... test)
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_EQ(r.outcome, Outcome::kTimeout) << oneLine(r, 0.0);
+  ASSERT_GE(p.docked_at_s, 0.0) << "docked before the end";
+  EXPECT_LT(p.release_at_s, 0.0);
+  EXPECT_LT(p.released_at_s, 0.0) << "still latched";
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kCount);
+  EXPECT_GT(p.latch_max_force_n, 0.0);
+  const std::string json = summaryJson(r, 0.0).dump();
+  const std::size_t d = json.find("\"docked\": {");
+  ASSERT_NE(d, std::string::npos) << json;
+  EXPECT_NE(json.find("\"docked_at_s\"", d), std::string::npos);
+  EXPECT_NE(json.find("\"latch_opened_by\": \"none\"", d), std::string::npos);
+}
+
 TEST(ProtocolTrial, TheDockHoldMustBeShorterThanTheDockedTimeout) {
   Scenario s = loadScenario(kDir + "dock_and_release.yaml");
   s.protocol.params.docked_timeout_s = 30.0;  // dock_hold_s is 30

@@ -124,6 +124,7 @@ struct ProtocolResult {
   protocol::LinkCounters link{};
   /// The docked phase, with protocol.dock_hold_s only (docs/protocol.md, "The latch in the
   /// simulator"); times [s], -1 = never; separations are CG to CG [m], NaN = not measured.
+  double dock_hold_s = -1.0;         ///< protocol.dock_hold_s when the latch closed; -1 = none
   double docked_at_s = -1.0;         ///< the latch closed (the DS machine took kLatched)
   double release_at_s = -1.0;        ///< the SV's mission executive gave the release
   double released_at_s = -1.0;       ///< the latch opened (the DS machine left docked)
