@@ -185,6 +185,8 @@ Status Scenario::validateProtocol() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
   if (!protocol.enabled) {
     if (!events.empty()) return bad("events need protocol.enabled: true");
+    // The latch and the release are the protocol's: without it the key would do nothing.
+    if (protocol.dock_hold_s) return bad("protocol.dock_hold_s needs protocol.enabled: true");
     return Status::ok();
   }
   if (Status s = protocol.link.validate(); !s) return bad("protocol.link." + s.message());

@@ -451,6 +451,7 @@ TEST(ProtocolKeys, BadValuesNameTheKey) {
       {std::string(kBase) + "events: [{t_s: 1, party: sv, action: cancel}]\n", "protocol.enabled"},
       {on + "  dock_hold_s: 0\n", "protocol.dock_hold_s"},
       {on + "  dock_hold_s: -5\n", "protocol.dock_hold_s"},
+      {std::string(kBase) + "protocol:\n  dock_hold_s: 30\n", "protocol.dock_hold_s needs protocol.enabled"},
   };
   for (const auto& [yaml, key] : cases) {
     const std::string e = loadError(yaml);
