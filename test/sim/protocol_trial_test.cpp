@@ -227,6 +227,41 @@ TEST(ProtocolTrial, ATimeoutWhileLatchedKeepsTheDockedObject) {
   EXPECT_NE(json.find("\"latch_opened_by\": \"none\"", d), std::string::npos);
 }
 
+TEST(ProtocolTrial, ACancelWhileLatchedOpensTheLatchAndEndsAborted) {
+  // The SV's operator cancels 10 s into the hold: the DS's machine leaves docked (the cancel,
+  // not a release), the latch opens then, the DS disengages and the trial ends aborted, with
+  // the docked object saying what happened.
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  ScriptedEvent e;
+  e.t_s = 156.0;  // docked at 146.0 s (the DockedLatched... test)
+  e.party = Party::kSv;
+  e.action = ScriptedEvent::Action::kCancel;
+  s.events.push_back(e);
+  Trial trial(s, TrialOptions{});
+  bool latched_after_left_docked = false;
+  trial.run([&](const TrialSample& x) {
+    if (x.t_s > 156.0 && x.protocol != State::kDocked && x.activity == onboard::DsActivity::kLatched)
+      latched_after_left_docked = true;
+  });
+  const TrialResult& r = trial.result();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_GE(p.docked_at_s, 0.0) << oneLine(r, 0.0);
+  ASSERT_LT(p.docked_at_s, 156.0);
+  EXPECT_EQ(r.outcome, Outcome::kAborted) << oneLine(r, 0.0);
+  EXPECT_LT(p.release_at_s, 0.0) << "no release: the cancel came first";
+  EXPECT_GE(p.released_at_s, 156.0) << "the latch opened when the DS left docked";
+  EXPECT_NE(p.latch_opened_by, protocol::Trigger::kOpRelease);
+  EXPECT_NE(p.latch_opened_by, protocol::Trigger::kCount);
+  EXPECT_FALSE(latched_after_left_docked);
+  EXPECT_TRUE(visited(p, Party::kDs, State::kDisengaging));
+  const std::string json = summaryJson(r, 0.0).dump();
+  const std::size_t d = json.find("\"docked\": {");
+  ASSERT_NE(d, std::string::npos);
+  EXPECT_NE(json.find("\"released_at_s\"", d), std::string::npos);
+  std::printf("cancel while latched: %s; latch opened at %.1f s by %s\n", r.reason.c_str(), p.released_at_s,
+              protocol::toString(p.latch_opened_by));
+}
+
 TEST(ProtocolTrial, TheDockHoldMustBeShorterThanTheDockedTimeout) {
   Scenario s = loadScenario(kDir + "dock_and_release.yaml");
   s.protocol.params.docked_timeout_s = 30.0;  // dock_hold_s is 30
