@@ -100,6 +100,55 @@ TEST(Latch, WrenchIsMinusStiffnessTimesDisplacementAndBalances) {
   EXPECT_EQ(r.wrench_ds_body.norm() + r.wrench_tauv_body.norm(), 0.0);
 }
 
+TEST(Latch, DampingIsTwoZetaRootKmOnTheUrdfsEffectiveMasses) {
+  // By hand from urdf/ds.urdf and urdf/tauv.urdf (mass + added mass diagonals; the interfaces
+  // on each body's z axis, DS z = -0.40 m, TAUV z = +0.0955 m). A force along x at an
+  // interface at height z also turns the body about y (lever arm z), along y about x, along z
+  // not at all:  1 / m_i = sum over both bodies of 1 / M_ii + z^2 / I_jj.
+  //   DS:   M = 441.2, 458.1, 714.7 kg;  I = 79.1, 64.3, 104.2 kg m^2
+  //   TAUV: M = 31.41, 65.98, 65.98 kg;  I = 0.2474, 8.33, 8.33 kg m^2
+  const double zd2 = 0.40 * 0.40, zt2 = 0.0955 * 0.0955;
+  const double m_x = 1.0 / (1.0 / 441.2 + zd2 / 64.3 + 1.0 / 31.41 + zt2 / 8.33);  // 26.53 kg
+  const double m_y = 1.0 / (1.0 / 458.1 + zd2 / 79.1 + 1.0 / 65.98 + zt2 / 0.2474);  // 17.78 kg
+  const double m_z = 1.0 / (1.0 / 714.7 + 1.0 / 65.98);                              // 60.40 kg
+  const double i_x = 1.0 / (1.0 / 79.1 + 1.0 / 0.2474), i_y = 1.0 / (1.0 / 64.3 + 1.0 / 8.33),
+               i_z = 1.0 / (1.0 / 104.2 + 1.0 / 8.33);
+  LatchParams lp;
+  lp.damping_ratio = 0.7;
+  lp.angular_damping_ratio = 1.1;
+  Pair p(0.0, Vec3::Zero(), lp);
+  const double k = lp.stiffness_n_per_m, kr = lp.angular_stiffness_nm_per_rad;
+  const Vec3 c(2 * 0.7 * std::sqrt(k * m_x), 2 * 0.7 * std::sqrt(k * m_y), 2 * 0.7 * std::sqrt(k * m_z));
+  const Vec3 cr(2 * 1.1 * std::sqrt(kr * i_x), 2 * 1.1 * std::sqrt(kr * i_y), 2 * 1.1 * std::sqrt(kr * i_z));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(p.latch.damping()(i), c(i), 1e-6 * c(i)) << "axis " << i;
+    EXPECT_NEAR(p.latch.angularDamping()(i), cr(i), 1e-6 * cr(i)) << "axis " << i;
+  }
+}
+
+TEST(Latch, ARestoringCoupleAboutTheDsAxesWhenLatchedYawed) {
+  // Latched with the DS yawed 30 deg against the TAUV (interfaces together), then turned by
+  // 0.01 rad about its own x axis about the interface: the couple on the DS is -k_r 0.01 about
+  // its x axis; on the TAUV, +k_r 0.01 about the DS's x axis, which in the TAUV's axes is
+  // (cos 30, sin 30, 0) = (0.8660, 0.5, 0). No force (the interfaces stay together).
+  Pair p;
+  const double kr = LatchParams{}.angular_stiffness_nm_per_rad;
+  const geo::KinematicState tauv = p.tauv.kinematics();
+  const Vec3 b = tauv.pose.position + tauv.pose.orientation * p.tauv_if;
+  geo::KinematicState ds = p.ds.kinematics();
+  ds.pose.orientation = geo::quatFromRpy(0, 0, geo::degToRad(30.0));
+  ds.pose.position = b - ds.pose.orientation * p.ds_if;
+  p.latch.close(ds, tauv);
+  EXPECT_NEAR(p.latch.update(ds, tauv).torque_nm, 0.0, 1e-12) << "the latched pose";
+  ds.pose.orientation = ds.pose.orientation * Quat(Eigen::AngleAxisd(0.01, Vec3::UnitX()));
+  ds.pose.position = b - ds.pose.orientation * p.ds_if;
+  const LatchReport r = p.latch.update(ds, tauv);
+  EXPECT_NEAR(r.rotation_rad, 0.01, 1e-12);
+  EXPECT_NEAR(r.force_n, 0.0, 1e-9);
+  EXPECT_NEAR((r.wrench_ds_body.tail<3>() - Vec3(-kr * 0.01, 0, 0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((r.wrench_tauv_body.tail<3>() - kr * 0.01 * Vec3(0.8660254037844386, 0.5, 0)).norm(), 0.0, 1e-9);
+}
+
 TEST(Latch, TowedDsDeflectsByItsDragOverStiffness) {
   // The TAUV pushes with T = 8 N in still water, towing the DS (zero thrust) through the latch.
   // At the steady speed u, T = D_ds(u) + D_tauv(u) and the latch carries the DS's drag
