@@ -210,6 +210,8 @@ Status Scenario::validateProtocol() const {
   auto bad = [](const std::string& m) { return Status::invalid(m); };
   if (!protocol.enabled) {
     if (!events.empty()) return bad("events need protocol.enabled: true");
+    // The latch and the release are the protocol's: without it the key would do nothing.
+    if (protocol.dock_hold_s) return bad("protocol.dock_hold_s needs protocol.enabled: true");
     return Status::ok();
   }
   if (Status s = protocol.params.validate(); !s) return bad("protocol." + s.message());
@@ -221,6 +223,16 @@ Status Scenario::validateProtocol() const {
       });
       !s)
     return s;
+  if (protocol.dock_hold_s) {
+    if (Status s = requireRange("protocol.dock_hold_s", *protocol.dock_hold_s, Range::aboveLow(0.0, 86400.0, "s")); !s)
+      return s;
+    // The machines' docked timeout (protocol::ProtocolParams::docked_timeout_s) must leave
+    // room for the release: at or past it the DS leaves docked by its timeout, not a release.
+    if (!(*protocol.dock_hold_s < protocol.params.docked_timeout_s))
+      return bad("protocol.dock_hold_s: " + formatNumber(*protocol.dock_hold_s) +
+                 " s must be below protocol.params.docked_timeout_s (" + formatNumber(protocol.params.docked_timeout_s) +
+                 " s), the machines' docked timeout");
+  }
   if (restrictions.sv_position) {
     const auto& [x, y] = *restrictions.sv_position;
     if (Status s = config::requireRanges(
@@ -357,6 +369,7 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
     p->read("lead_in_m", ps.negotiation.lead_in_m);
     p->read("clearance_m", ps.negotiation.clearance_m);
     p->read("tauv_turn_radius_m", ps.tauv_turn_radius_m);
+    if (p->has("dock_hold_s")) p->require("dock_hold_s", ps.dock_hold_s.emplace(0.0));
     for (auto [key, out] : {std::pair{"sv_request_policy", &ps.sv_request_policy},
                             std::pair{"sv_trajectory_policy", &ps.sv_trajectory_policy}}) {
       p->read(key, *out);

@@ -115,6 +115,7 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   dp.guidance = config::loadGuidanceFile(resolveDataFile(data, scenario_.guidance_file, "config/guidance.yaml"), dock_offset_,
                                          scenario_.close_range);
   dp.guidance.envelope.hull = hullsFromVehicles(ds_desc_, tauv_desc_);
+  hulls_ = dp.guidance.envelope.hull;
   dp.ds_model = ds_desc_.body;
   for (int i = 0; i < 8; ++i) {
     const ThrusterDesc& d = ds_desc_.thrusters[i];
@@ -152,6 +153,13 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   tauv_speed_cmd_ = scenario_.tauv.speed_mps;
   next_speed_step_ = scenario_.tauv.speed_profile ? scenario_.tauv.speed_profile->step_period_s : 0.0;
   substeps_ = static_cast<int>(std::lround(scenario_.control_dt_s / scenario_.physics_dt_s));
+  // Only a trial that goes on past docking latches (a stiff latch needs a short physics step).
+  if (holdsDocked()) {
+    if (Status s = latch_.configure(LatchParams{}, ds_->model(), ds_interface_, tauv_->model(), tauv_interface_,
+                                    scenario_.physics_dt_s);
+        !s)
+      throw std::invalid_argument(scenario_.source + ": protocol.dock_hold_s needs the latch: " + s.message());
+  }
 
   // The odometry filter: geometry from the vehicles, the plan from the TAUV's mission.
   estimation::TauvFilterParams fp = scenario_.filter;
@@ -215,6 +223,12 @@ void Trial::finish(Outcome o, const std::string& reason) {
   result_.reason = reason;
   result_.sim_time_s = t_;
   result_.terminal_error_m = sample_.error.position_m;
+  if (result_.protocol.docked_at_s >= 0.0) {
+    // Docked and gone on (released, backed away): the trial's docking error is the one at
+    // docking; the end's is that of a pair 20-odd m apart.
+    result_.protocol.error_at_end_m = sample_.error.position_m;
+    if (o == Outcome::kDocked) result_.terminal_error_m = result_.protocol.error_at_dock_m;
+  }
   result_.measurements = bus_->counters();
   result_.filter = ds_onboard_->filterCounters();
   result_.envelope = ds_onboard_->envelopeCounters();
@@ -287,6 +301,9 @@ void Trial::setUpProtocol(onboard::DsOnboardParams& dp) {
 void Trial::record(protocol::Party p, const protocol::TransitionEvent* e, std::size_t n) {
   ProtocolResult& r = result_.protocol;
   for (std::size_t i = 0; i < n; ++i) {
+    // The referee gave the DS's machine kLatched and recorded its docked entry then (a trial
+    // that ends at docking never steps that machine again): not twice.
+    if (p == protocol::Party::kDs && e[i].trigger == protocol::Trigger::kCmdLatched) continue;
     if (e[i].to == protocol::State::kApproach && p == protocol::Party::kDs && r.approach_at_s < 0.0)
       r.approach_at_s = e[i].t_s;
     if (r.timeline.size() >= ProtocolResult::kMaxTimeline) {
@@ -418,8 +435,9 @@ void Trial::setUpLinks() {
 }
 
 void Trial::linksGeometry(const geo::KinematicState& ds_true, const geo::KinematicState& tauv_true) {
-  // The trial ends at docking: the inductive link (docked only) never comes up here.
-  (void)links_->update(t_, ds_true.pose.position, tauv_true.pose.position, Vec3(sv_x_, sv_y_, 0.0), false);
+  // The inductive link (docked only) is up while the latch holds (protocol.dock_hold_s); a
+  // trial that ends at docking never brings it up.
+  (void)links_->update(t_, ds_true.pose.position, tauv_true.pose.position, Vec3(sv_x_, sv_y_, 0.0), latch_.closed());
 }
 
 void Trial::toDs(const estimation::Measurement& m) {
@@ -450,6 +468,98 @@ void Trial::deliverProtocol(protocol::Party self) {
     if (self == protocol::Party::kTauv) tauv_onboard_->receive(delivery_.message, t_);
     if (self == protocol::Party::kSv) sv_onboard_->receive(delivery_.message, t_);
   }
+}
+
+// ---- The docked phase (protocol.dock_hold_s; docs/protocol.md, "The latch in the simulator").
+
+void Trial::closeLatch(const geo::KinematicState& ds, const geo::KinematicState& tauv) {
+  ProtocolResult& r = result_.protocol;
+  r.docked_at_s = t_;
+  r.error_at_dock_m = sample_.error.position_m;  // the states the criterion accepted
+  // The DS's docked entry, recorded here: its machine reports it only at its next step, which
+  // a trial ending at docking never makes (record() skips the machine's own copy).
+  if (r.timeline.size() < ProtocolResult::kMaxTimeline)
+    r.timeline.push_back({t_, protocol::Party::kDs, protocol::State::kApproach, protocol::State::kDocked,
+                          protocol::Trigger::kCmdLatched});
+  else
+    ++r.timeline_dropped;
+  if (holdsDocked()) {
+    r.dock_hold_s = *scenario_.protocol.dock_hold_s;
+    latch_.close(ds, tauv);
+  }
+}
+
+void Trial::releaseIfDue() {
+  ProtocolResult& r = result_.protocol;
+  if (!holdsDocked() || release_given_ || r.docked_at_s < 0.0 ||
+      t_ + 1e-9 < r.docked_at_s + *scenario_.protocol.dock_hold_s)
+    return;
+  // The SV's mission executive releases once its machine knows the pair is docked (the DS's
+  // Docked message crosses the link first); until then it waits.
+  if (sv_onboard_->machine().state() != protocol::State::kDocked || release_failed_) return;
+  // The executive reads the SV's reply: a refused release is tried again at the next control
+  // periods, kMaxReleaseTries in all, then the trial ends aborted (step()) naming the reply.
+  constexpr int kMaxReleaseTries = 5;
+  ++r.release_tries;
+  sv_onboard_->receive(onboard::ExecCommand{onboard::ExecCommandKind::kRelease, protocol::Reason::kNone, {}}, t_);
+  const onboard::ExecStatus& e = sv_onboard_->outputs().exec;
+  if (e.last_command == onboard::ExecCommandKind::kRelease && e.last_reply == onboard::ExecReply::kAccepted) {
+    release_given_ = true;
+    r.release_at_s = t_;
+  } else if (r.release_tries >= kMaxReleaseTries) {
+    release_failed_ = true;
+  }
+}
+
+void Trial::dockedAfterDs(const onboard::DsOutputs& out) {
+  ProtocolResult& r = result_.protocol;
+  if (r.docked_at_s < 0.0) return;
+  const double sep = (sample_.ds.pose.position - sample_.tauv.pose.position).norm();  // the states at t_
+  if (latch_.closed() && out.protocol.state != protocol::State::kDocked) {
+    // The DS's machine left docked (the release came, or a cancel or its docked timeout): the
+    // DS opens its latch before it backs away.
+    latch_.open();
+    r.released_at_s = t_;
+    for (std::size_t i = 0; i < out.protocol.event_count; ++i)
+      if (out.protocol.events[i].from == protocol::State::kDocked) r.latch_opened_by = out.protocol.events[i].trigger;
+    r.separation_at_release_m = sep;
+    r.min_separation_back_away_m = sep;
+    r.hull_clearance_at_release_m = guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m;
+    r.min_hull_clearance_back_away_m = r.hull_clearance_at_release_m;
+    clearances_at_release_ = out.counters.clearances;
+  }
+  if (r.released_at_s < 0.0) return;
+  if (r.clear_at_s < 0.0 && out.counters.clearances > clearances_at_release_) {
+    r.clear_at_s = t_;
+    r.separation_at_clear_m = sep;
+  }
+  if (r.tauv_mission_at_s < 0.0 && tauv_onboard_->outputs().setpoints.source == onboard::SetpointSource::kMission)
+    r.tauv_mission_at_s = t_;
+}
+
+void Trial::watchDocked() {
+  ProtocolResult& r = result_.protocol;
+  if (r.released_at_s < 0.0) return;
+  if (sample_.contact) ++r.contact_periods_after_release;
+  if (r.clear_at_s >= 0.0) return;
+  r.min_separation_back_away_m =
+      std::min(r.min_separation_back_away_m, (sample_.ds.pose.position - sample_.tauv.pose.position).norm());
+  const double hull = guidance::hullClearance(hulls_, sample_.ds.pose, sample_.tauv.pose).clearance_m;
+  r.min_hull_clearance_back_away_m = std::min(r.min_hull_clearance_back_away_m, hull);
+}
+
+bool Trial::dockedAttemptDone() const {
+  // Released, and every party ended the attempt done (the DS cleared or its clearance timed
+  // out), the TAUV back on its mission, nothing in flight.
+  const ProtocolResult& r = result_.protocol;
+  if (r.released_at_s < 0.0 || r.tauv_mission_at_s < 0.0) return false;
+  for (const protocol::Machine* m : {&ds_onboard_->machine(), &tauv_onboard_->machine(), &sv_onboard_->machine()})
+    if (m->state() != protocol::State::kDone) return false;
+  return links_->protocolInFlight() == 0;
+}
+
+bool Trial::releasedByTheRelease() const {
+  return release_given_ && result_.protocol.latch_opened_by == protocol::Trigger::kOpRelease;
 }
 
 void Trial::updateTauvCommand(double t) {
@@ -491,6 +601,7 @@ bool Trial::step() {
   bus_->deliver(t_, [&](const estimation::Measurement& m) { toDs(m); });
   deliverToDs();
   if (tauv_onboard_) protocolBeforeDs(tauv_true);
+  releaseIfDue();
   if (!ukf) ds_onboard_->receive(onboard::PerfectNavigation{t_, ds_true, tauv_true}, t_);  // truth odometry
   // A TRUTH LEAK pending the DVL (issue 13; docs/onboard.md, docs/trials.md): the stand-in
   // for a DVL water track is the DS's own velocity as it knows it (its latest finite
@@ -531,6 +642,7 @@ bool Trial::step() {
   double frac = 0.0;
   for (int i = 0; i < 8; ++i) frac = std::max(frac, std::abs(f(i)) / ds_desc_.thrusters[i].max_thrust_n);
   updateTauvCommand(t_);
+  dockedAfterDs(out);
 
   bool contact = false;
   geo::KinematicState ds_k = ds_true, tauv_k = tauv_true;  // nothing has moved since
@@ -541,8 +653,15 @@ bool Trial::step() {
       ++result_.contacts;
       result_.contact_speed_mps = std::max(result_.contact_speed_mps, c.normal_speed_mps);
     }
-    ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body);
-    tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body);
+    const LatchReport l = latch_.update(ds_k, tauv_k);  // zero while open
+    if (l.closed) {
+      ProtocolResult& pr = result_.protocol;
+      pr.latch_max_displacement_m = std::max(pr.latch_max_displacement_m, l.displacement_m);
+      pr.latch_max_rotation_rad = std::max(pr.latch_max_rotation_rad, l.rotation_rad);
+      pr.latch_max_force_n = std::max(pr.latch_max_force_n, l.force_n);
+    }
+    ds_->step(t_, dt_p, scenario_.current, c.wrench_a_body + l.wrench_ds_body);
+    tauv_->step(t_, dt_p, scenario_.current, c.wrench_b_body + l.wrench_tauv_body);
     t_ += dt_p;
     ds_k = ds_->kinematics();  // once per substep: sensors now, contact at the next substep
     tauv_k = tauv_->kinematics();
@@ -568,6 +687,7 @@ bool Trial::step() {
     sample_.telemetry_delivered = tr.telemetry_delivered;
     sample_.frames_rejected = tr.rejected;
   }
+  watchDocked();
 
   if (!sample_.ds.isFinite() || !sample_.tauv.isFinite()) {
     finish(Outcome::kAborted, "vehicle state became non-finite");
@@ -575,7 +695,7 @@ bool Trial::step() {
     finish(Outcome::kCollision, "hull contact at " + formatNumber(result_.contact_speed_mps) + " m/s");
   } else if (g.status == guidance::StepStatus::kNonFiniteInput || g.status == guidance::StepStatus::kNotConfigured) {
     finish(Outcome::kAborted, std::string("guidance reported ") + guidance::toString(g.status));
-  } else if (criterion_.update(sample_.error, dt_c)) {
+  } else if (result_.protocol.docked_at_s < 0.0 && criterion_.update(sample_.error, dt_c)) {
     // The latch holds: the DS's machine takes it (docked) only in approach. With the protocol
     // on, interfaces that come together outside an agreed approach (a cancel came first, the
     // DS is backing away) are no docking: the latch stays open and the referee goes on.
@@ -583,10 +703,31 @@ bool Trial::step() {
     if (tauv_onboard_ && !result_.protocol.latched) {
       ++result_.protocol.latch_refused;
       criterion_.reset();
+    } else if (holdsDocked()) {
+      result_.time_to_dock_s = t_;
+      closeLatch(sample_.ds, sample_.tauv);  // the trial goes on: docked, released, disengaged
     } else {
       result_.time_to_dock_s = t_;
+      if (tauv_onboard_) closeLatch(sample_.ds, sample_.tauv);  // records the DS's docked entry
       finish(Outcome::kDocked, "interfaces within tolerance for " + formatNumber(scenario_.success.hold_s) + " s");
     }
+  } else if (release_failed_) {
+    finish(Outcome::kAborted, std::string("the SV refused the release: ") +
+                                  onboard::toString(sv_onboard_->outputs().exec.last_reply));
+  } else if (holdsDocked() && dockedAttemptDone() && !releasedByTheRelease()) {
+    // Docked, then every party done, but not through the release (the DS's docked timeout ran
+    // out first, or the release never arrived): no docking held and released.
+    const ProtocolResult& pr = result_.protocol;
+    finish(Outcome::kAborted,
+           std::string(pr.latch_opened_by == protocol::Trigger::kTimeout ? "docked timeout" : "latch opened") +
+               ", no release: the DS left docked by " + protocol::toString(pr.latch_opened_by) + " at " +
+               formatNumber(pr.released_at_s) + " s" +
+               (release_given_ ? ", the release given at " + formatNumber(pr.release_at_s) + " s" : ""));
+  } else if (holdsDocked() && dockedAttemptDone()) {
+    const ProtocolResult& pr = result_.protocol;
+    finish(Outcome::kDocked, "docked at " + formatNumber(pr.docked_at_s) + " s, released at " +
+                                 formatNumber(pr.released_at_s) + " s, clear at " + formatNumber(pr.clear_at_s) +
+                                 " s");
   } else if (tauv_onboard_ && protocolEnded()) {
     const std::string who = ended_by_ == protocol::Party::kCount ? "nobody" : protocol::toString(ended_by_);
     const std::string by = "ended by " + who + ", reason " + protocol::toString(end_reason_);

@@ -9,7 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <string>
 
 namespace mobidock::sim {
@@ -94,6 +97,195 @@ TEST(ProtocolTrial, OpenWaterDocksAndTheDsWaitsForTheApproach) {
   EXPECT_NE(json.find("\"protocol\""), std::string::npos);
   EXPECT_NE(json.find("\"state\": \"approach\""), std::string::npos);
   EXPECT_NE(json.find("\"timeline_cap\": 512"), std::string::npos);
+}
+
+TEST(ProtocolTrial, TheDsDockedEntryIsInTheTimeline) {
+  // The DS's machine takes kLatched at the docking criterion; a trial that ends there never
+  // steps that machine again, so the referee records the entry (it was missing).
+  const Scenario s = loadScenario(kDir + "open_water.yaml");
+  ASSERT_FALSE(s.protocol.dock_hold_s.has_value()) << "no release: the trial ends at docking, as before";
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  ASSERT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_DOUBLE_EQ(r.sim_time_s, r.time_to_dock_s) << "ends at docking";
+  int n = 0;
+  for (const ProtocolTimelineEntry& e : r.protocol.timeline) {
+    if (e.party != Party::kDs || e.to != State::kDocked) continue;
+    ++n;
+    EXPECT_EQ(e.from, State::kApproach);
+    EXPECT_EQ(e.trigger, protocol::Trigger::kCmdLatched);
+    EXPECT_DOUBLE_EQ(e.t_s, r.time_to_dock_s);
+  }
+  EXPECT_EQ(n, 1);
+  EXPECT_NE(summaryJson(r, 0.0).dump().find("\"trigger\": \"cmd_latched\""), std::string::npos);
+}
+
+TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
+  const Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  ASSERT_TRUE(s.protocol.dock_hold_s.has_value());
+  const double hold_s = *s.protocol.dock_hold_s;
+  Trial trial(s, TrialOptions{});
+  // While latched (the DS's machine docked) the DS gives zero thrust and the interfaces stay
+  // within 5 mm of each other; the DS's CG never comes closer to the TAUV's after the release
+  // than it was when the latch opened.
+  double max_latched_error_m = 0.0, max_latched_thrust = 0.0;
+  int latched_periods = 0;
+  trial.run([&](const TrialSample& x) {
+    if (x.activity != onboard::DsActivity::kLatched) return;
+    ++latched_periods;
+    max_latched_error_m = std::max(max_latched_error_m, x.error.position_m);
+    max_latched_thrust = std::max(max_latched_thrust, x.max_thrust_fraction);
+  });
+  const TrialResult& r = trial.result();
+  const ProtocolResult& p = r.protocol;
+  EXPECT_EQ(r.outcome, Outcome::kDocked) << oneLine(r, 0.0);
+  EXPECT_EQ(r.contacts, 0);
+  EXPECT_EQ(p.contact_periods_after_release, 0);
+  // Docked at the criterion, held dock_hold_s, released by the SV, the latch opened when the
+  // DS's machine left docked, the DS reported its clearance, the TAUV flew its mission again.
+  EXPECT_DOUBLE_EQ(p.docked_at_s, r.time_to_dock_s);
+  EXPECT_GE(p.release_at_s, p.docked_at_s + hold_s - 1e-9);
+  EXPECT_GT(p.released_at_s, p.release_at_s) << "the release crosses the link";
+  EXPECT_GT(p.clear_at_s, p.released_at_s);
+  EXPECT_GE(p.tauv_mission_at_s, p.released_at_s);
+  EXPECT_LE(p.tauv_mission_at_s, r.sim_time_s);
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kOpRelease) << "the release opened the latch";
+  EXPECT_GT(latched_periods, static_cast<int>(hold_s / s.control_dt_s) - 1);
+  EXPECT_EQ(max_latched_thrust, 0.0) << "the DS does not fight the latch";
+  EXPECT_LT(p.latch_max_displacement_m, 0.005);
+  EXPECT_LT(p.latch_max_rotation_rad, geo::degToRad(0.5));
+  EXPECT_LT(max_latched_error_m, s.success.max_distance_m) << "the pair stays docked while latched";
+  // The trial's docking error is the one at docking, not the 20-odd m of the end.
+  EXPECT_LT(p.error_at_dock_m, s.success.max_distance_m);
+  EXPECT_DOUBLE_EQ(r.terminal_error_m, p.error_at_dock_m);
+  EXPECT_GT(p.error_at_end_m, onboard::DisengageParams{}.clearance_m - 1.0);
+  // The back-away: never closer than at the release, out to the clearance (10 m, CG to CG).
+  EXPECT_GE(p.min_separation_back_away_m, p.separation_at_release_m - 1e-9);
+  EXPECT_GE(p.separation_at_clear_m, onboard::DisengageParams{}.clearance_m - 1.0);
+  // Hull to hull: the docked gap (the DS's interface 5 cm below its box, the TAUV's on its
+  // hull's top; give or take the docking tolerance) is the least the back-away ever leaves.
+  EXPECT_GT(p.hull_clearance_at_release_m, 0.0);
+  EXPECT_LT(p.hull_clearance_at_release_m, 0.05 + s.success.max_distance_m);
+  EXPECT_GE(p.min_hull_clearance_back_away_m, p.hull_clearance_at_release_m - 0.005);
+  // Every party through docked and releasing to done.
+  for (const Party party : {Party::kDs, Party::kTauv, Party::kSv}) {
+    EXPECT_TRUE(visited(p, party, State::kDocked)) << protocol::toString(party);
+    EXPECT_TRUE(visited(p, party, State::kReleasing)) << protocol::toString(party);
+    EXPECT_GE(firstEntry(p, party, State::kReleasing), p.release_at_s) << protocol::toString(party);
+  }
+  for (const State st : p.final_state) EXPECT_EQ(st, State::kDone);
+  EXPECT_EQ(p.last_outcome, protocol::Outcome::kDone);
+  const std::string json = summaryJson(r, 0.0).dump();
+  for (const char* key : {"\"docked_at_s\"", "\"released_at_s\"", "\"clear_at_s\"", "\"min_separation_back_away_m\"",
+                          "\"error_at_dock_m\"", "\"error_at_end_m\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  std::printf("dock_and_release: docked %.1f s, release %.1f s, latch opened %.1f s, clear %.1f s (%.2f m), TAUV on "
+              "its mission %.1f s; latch max %.5f m / %.5f rad / %.1f N; separation at release %.3f m, min %.3f m; "
+              "hull clearance at release %.4f m, min %.4f m\n",
+              p.docked_at_s, p.release_at_s, p.released_at_s, p.clear_at_s, p.separation_at_clear_m,
+              p.tauv_mission_at_s, p.latch_max_displacement_m, p.latch_max_rotation_rad, p.latch_max_force_n,
+              p.separation_at_release_m, p.min_separation_back_away_m, p.hull_clearance_at_release_m,
+              p.min_hull_clearance_back_away_m);
+}
+
+TEST(ProtocolTrial, ADockedTimeoutBeforeTheReleaseEndsAborted) {
+  // The machines' docked timeout (5 s) runs out before the release, given 4.9 s after the
+  // docking, can cross the link (0.5 s at least): the DS's machine leaves docked by its
+  // timeout, not by a release, and every party still ends done. That is no docking held and
+  // released: aborted (it ended docked before).
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.protocol.params.docked_timeout_s = 5.0;
+  s.protocol.dock_hold_s = 4.9;
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_GE(p.docked_at_s, 0.0) << oneLine(r, 0.0);
+  EXPECT_GE(p.released_at_s, 0.0) << "the latch opened when the DS's machine left docked";
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kTimeout);
+  EXPECT_EQ(r.outcome, Outcome::kAborted) << oneLine(r, 0.0);
+  EXPECT_NE(r.reason.find("docked timeout"), std::string::npos) << r.reason;
+}
+
+TEST(ProtocolTrial, ATimeoutWhileLatchedKeepsTheDockedObject) {
+  // duration_s runs out 14 s into the 30 s hold: the trial times out latched, and its
+  // summary still says when it docked and what the latch did (it lost the docked object).
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.duration_s = 160.0;  // docked at 146.0 s (the DockedLatched... test)
+  Trial trial(s, TrialOptions{});
+  const TrialResult& r = trial.run();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_EQ(r.outcome, Outcome::kTimeout) << oneLine(r, 0.0);
+  ASSERT_GE(p.docked_at_s, 0.0) << "docked before the end";
+  EXPECT_LT(p.release_at_s, 0.0);
+  EXPECT_LT(p.released_at_s, 0.0) << "still latched";
+  EXPECT_EQ(p.latch_opened_by, protocol::Trigger::kCount);
+  EXPECT_GT(p.latch_max_force_n, 0.0);
+  const std::string json = summaryJson(r, 0.0).dump();
+  const std::size_t d = json.find("\"docked\": {");
+  ASSERT_NE(d, std::string::npos) << json;
+  EXPECT_NE(json.find("\"docked_at_s\"", d), std::string::npos);
+  EXPECT_NE(json.find("\"latch_opened_by\": \"none\"", d), std::string::npos);
+}
+
+TEST(ProtocolTrial, ACancelWhileLatchedOpensTheLatchAndEndsAborted) {
+  // The SV's operator cancels 10 s into the hold: the DS's machine leaves docked (the cancel,
+  // not a release), the latch opens then, the DS disengages and the trial ends aborted, with
+  // the docked object saying what happened.
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  ScriptedEvent e;
+  e.t_s = 156.0;  // docked at 146.0 s (the DockedLatched... test)
+  e.party = Party::kSv;
+  e.action = ScriptedEvent::Action::kCancel;
+  s.events.push_back(e);
+  Trial trial(s, TrialOptions{});
+  bool latched_after_left_docked = false;
+  trial.run([&](const TrialSample& x) {
+    if (x.t_s > 156.0 && x.protocol != State::kDocked && x.activity == onboard::DsActivity::kLatched)
+      latched_after_left_docked = true;
+  });
+  const TrialResult& r = trial.result();
+  const ProtocolResult& p = r.protocol;
+  ASSERT_GE(p.docked_at_s, 0.0) << oneLine(r, 0.0);
+  ASSERT_LT(p.docked_at_s, 156.0);
+  EXPECT_EQ(r.outcome, Outcome::kAborted) << oneLine(r, 0.0);
+  EXPECT_LT(p.release_at_s, 0.0) << "no release: the cancel came first";
+  EXPECT_GE(p.released_at_s, 156.0) << "the latch opened when the DS left docked";
+  EXPECT_NE(p.latch_opened_by, protocol::Trigger::kOpRelease);
+  EXPECT_NE(p.latch_opened_by, protocol::Trigger::kCount);
+  EXPECT_FALSE(latched_after_left_docked);
+  EXPECT_TRUE(visited(p, Party::kDs, State::kDisengaging));
+  const std::string json = summaryJson(r, 0.0).dump();
+  const std::size_t d = json.find("\"docked\": {");
+  ASSERT_NE(d, std::string::npos);
+  EXPECT_NE(json.find("\"released_at_s\"", d), std::string::npos);
+  std::printf("cancel while latched: %s; latch opened at %.1f s by %s\n", r.reason.c_str(), p.released_at_s,
+              protocol::toString(p.latch_opened_by));
+}
+
+TEST(ProtocolTrial, TheDockHoldMustBeShorterThanTheDockedTimeout) {
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.protocol.params.docked_timeout_s = 30.0;  // dock_hold_s is 30
+  const Status st = s.validate();
+  EXPECT_FALSE(st.isOk());
+  EXPECT_NE(st.message().find("protocol.dock_hold_s"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("docked_timeout_s"), std::string::npos) << st.message();
+  s.protocol.params.docked_timeout_s = 30.5;
+  EXPECT_TRUE(s.validate().isOk()) << s.validate().message();
+}
+
+TEST(ProtocolTrial, ALatchTheStepCannotResolveIsRefusedOnlyWhenItIsUsed) {
+  Scenario s = loadScenario(kDir + "dock_and_release.yaml");
+  s.physics_dt_s = 0.05;  // the latch's natural frequency x 0.05 s > 0.5
+  try {
+    Trial t(s, TrialOptions{});
+    ADD_FAILURE() << "a latch the physics step cannot resolve was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("protocol.dock_hold_s needs the latch: latch.stiffness_n_per_m"),
+              std::string::npos)
+        << e.what();
+  }
+  s.protocol.dock_hold_s.reset();  // ends at docking: no latch, the step is fine
+  EXPECT_NO_THROW(Trial(s, TrialOptions{}));
 }
 
 TEST(ProtocolTrial, SameSeedSameTimeline) {
@@ -277,6 +469,10 @@ TEST(ProtocolKeys, LoadAllOfThem) {
   EXPECT_EQ(s.events[1].action, ScriptedEvent::Action::kDeny);
   EXPECT_EQ(s.events[2].link, comms::LinkKind::kCount);
   EXPECT_EQ(s.events[2].duration_s, 40.0);
+  EXPECT_FALSE(s.protocol.dock_hold_s.has_value()) << "absent: the trial ends at docking";
+  const Scenario h = parseScenario(std::string(kBase) + "protocol:\n  enabled: true\n  dock_hold_s: 45\n", "h.yaml");
+  ASSERT_TRUE(h.protocol.dock_hold_s.has_value());
+  EXPECT_EQ(*h.protocol.dock_hold_s, 45.0);
 }
 
 TEST(ProtocolKeys, BadValuesNameTheKey) {
@@ -294,6 +490,9 @@ TEST(ProtocolKeys, BadValuesNameTheKey) {
       {on + "events: [{t_s: 1, action: link_down}]\n", "events[0].duration_s"},
       {on + "events: [{t_s: 300, party: sv, action: cancel}]\n", "events[0].t_s"},
       {std::string(kBase) + "events: [{t_s: 1, party: sv, action: cancel}]\n", "protocol.enabled"},
+      {on + "  dock_hold_s: 0\n", "protocol.dock_hold_s"},
+      {on + "  dock_hold_s: -5\n", "protocol.dock_hold_s"},
+      {std::string(kBase) + "protocol:\n  dock_hold_s: 30\n", "protocol.dock_hold_s needs protocol.enabled"},
   };
   for (const auto& [yaml, key] : cases) {
     const std::string e = loadError(yaml);

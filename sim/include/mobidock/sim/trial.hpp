@@ -30,7 +30,11 @@
 /// onboard::SvOnboard (docs/trials.md, "The protocol in the trial"): the TAUV asks for docking at t = 0, the DS's planner runs
 /// (DsOnboard::plan) between steps whenever planPending(), the DS approaches only in its
 /// machine's approach, the TAUV's autopilot follows TauvOnboard's path or loiter set-points,
-/// and the docking criterion gives the DS's machine kLatched.
+/// and the docking criterion gives the DS's machine kLatched. With protocol.dock_hold_s the
+/// trial goes on: a sim::Latch holds the pair at the docked pose, the SV's executive releases
+/// after dock_hold_s, the latch opens when the DS's machine leaves docked, the DS backs away
+/// and the trial ends docked once all three are done and the TAUV flies its mission again
+/// (ProtocolResult's docked phase; docs/protocol.md). Without it the trial ends at docking.
 ///
 /// Links (docs/comms.md, "In the trial"): the TAUV's telemetry, the SV's USBL fixes of the
 /// TAUV and every protocol message cross TrialLinks (the link models, one LinkRouter per
@@ -48,6 +52,7 @@
 #include "mobidock/onboard/tauv_onboard.hpp"
 #include "mobidock/sim/body.hpp"
 #include "mobidock/sim/contact.hpp"
+#include "mobidock/sim/latch.hpp"
 #include "mobidock/sim/scenario.hpp"
 #include "mobidock/sim/sensors.hpp"
 #include "mobidock/sim/tauv_autopilot.hpp"
@@ -134,6 +139,32 @@ struct ProtocolResult {
   struct LinkCounts {
     std::uint64_t sent = 0, delivered = 0, no_link = 0;
   } link;
+  /// The docked phase, with protocol.dock_hold_s only (docs/protocol.md, "The latch in the
+  /// simulator"); times [s], -1 = never; separations are CG to CG [m], NaN = not measured.
+  double dock_hold_s = -1.0;         ///< protocol.dock_hold_s when the latch closed; -1 = none
+  double docked_at_s = -1.0;         ///< the latch closed (the DS machine took kLatched)
+  double release_at_s = -1.0;        ///< the SV's mission executive gave the release
+  double released_at_s = -1.0;       ///< the latch opened (the DS machine left docked)
+  double clear_at_s = -1.0;          ///< the DS reported its disengage clearance
+  double tauv_mission_at_s = -1.0;   ///< the TAUV flew its mission set-points again
+  double latch_max_displacement_m = 0.0;  ///< largest latch deflection while closed
+  double latch_max_rotation_rad = 0.0;    ///< largest latch rotation while closed
+  double latch_max_force_n = 0.0;         ///< largest latch force while closed
+  double separation_at_release_m = std::numeric_limits<double>::quiet_NaN();
+  double min_separation_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
+  double separation_at_clear_m = std::numeric_limits<double>::quiet_NaN();
+  /// Hull to hull [m] (guidance::hullClearance on the true poses; exact for the shipped hulls):
+  double hull_clearance_at_release_m = std::numeric_limits<double>::quiet_NaN();
+  double min_hull_clearance_back_away_m = std::numeric_limits<double>::quiet_NaN();  ///< release to clear
+  int contact_periods_after_release = 0;  ///< control periods with hull contact after the release
+  /// The DS machine's trigger out of docked (the latch opened): kOpRelease for the release;
+  /// a docked timeout, a cancel or a lost link otherwise. kCount while latched or never docked.
+  protocol::Trigger latch_opened_by = protocol::Trigger::kCount;
+  int release_tries = 0;  ///< the SV executive's release commands (retried while refused)
+  /// The docking error (interface to interface, dockingError) when the latch closed and at
+  /// the trial's end [m]; NaN = not docked. A docked trial's terminal_error_m is the former.
+  double error_at_dock_m = std::numeric_limits<double>::quiet_NaN();
+  double error_at_end_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct TrialResult {
@@ -205,6 +236,14 @@ class Trial {
   void deliverToDs();
   void deliverProtocol(protocol::Party self);  // to the TAUV's or SV's onboard software
   bool protocolEnded() const;  // the attempt ended rejected or aborted and every party rests
+  // The docked phase (protocol.dock_hold_s): the latch, the release, the disengage.
+  bool holdsDocked() const { return tauv_onboard_ && scenario_.protocol.dock_hold_s.has_value(); }
+  void closeLatch(const geo::KinematicState& ds, const geo::KinematicState& tauv);
+  void releaseIfDue();                                // the SV's executive releases after dock_hold_s
+  void dockedAfterDs(const onboard::DsOutputs& out);  // latch opening, clearance, TAUV mission
+  void watchDocked();                                 // after the physics: back-away figures
+  bool dockedAttemptDone() const;  // released, clear, every party done, TAUV on its mission
+  bool releasedByTheRelease() const;  // the release given and the DS left docked by it
 
   Scenario scenario_;
   TrialOptions options_;
@@ -228,6 +267,11 @@ class Trial {
   protocol::Reason end_reason_ = protocol::Reason::kNone;
   TauvAutopilot autopilot_;
   guidance::DockingCriterion criterion_;
+  Latch latch_;                    // closed at docking with protocol.dock_hold_s
+  guidance::HullGeometry hulls_;   // the vehicles' hulls, for the true hull clearance
+  bool release_given_ = false;
+  bool release_failed_ = false;  // the SV refused every try: the trial ends aborted
+  std::uint32_t clearances_at_release_ = 0;  // the DS's clearance count when the latch opened
   guidance::DockingMetricParams metric_;  // the guidance file's, for every docking error
   Vec3 ds_interface_ = Vec3::Zero(), tauv_interface_ = Vec3::Zero(), dock_offset_ = Vec3::Zero();
   std::mt19937_64 profile_rng_;
