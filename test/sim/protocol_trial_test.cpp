@@ -190,12 +190,13 @@ TEST(ProtocolTrial, DockedLatchedReleasedAndDisengagedWithoutContact) {
 
 TEST(ProtocolTrial, ADockedTimeoutBeforeTheReleaseEndsAborted) {
   // The machines' docked timeout (5 s) runs out before the release, given 4.9 s after the
-  // docking, can cross the link (0.5 s at least): the DS's machine leaves docked by its
-  // timeout, not by a release, and every party still ends done. That is no docking held and
-  // released: aborted (it ended docked before).
+  // docking, can cross the tether (made 2 s slow here; the SV hears of the docking over it
+  // too): the DS's machine leaves docked by its timeout, not by a release, and every party
+  // still ends done. That is no docking held and released: aborted (it ended docked before).
   Scenario s = loadScenario(kDir + "dock_and_release.yaml");
   s.protocol.params.docked_timeout_s = 5.0;
   s.protocol.dock_hold_s = 4.9;
+  s.links.params.tether.latency_s = 2.0;
   Trial trial(s, TrialOptions{});
   const TrialResult& r = trial.run();
   const ProtocolResult& p = r.protocol;

@@ -13,13 +13,12 @@ ds:
 current: {east_mps: 0.0, north_mps: 0.0, up_mps: 0.0}
 sensors:
   usbl: {rate_hz: 1.0, latency_s: 1.0, range_sigma_m: 0.1, bearing_sigma_deg: 0.5}
-  telemetry: {rate_hz: 0.5, latency_s: 1.0}
+  telemetry: {rate_hz: 10, latency_s: 1.0}  # TAUV navigation output; sent at its link's rate
   marker: {max_range_m: 6.0, rate_hz: 10, sigma_m: 0.01}
 guidance: {close_range: pid}
 success: {max_distance_m: 0.05, max_rel_speed_mps: 0.05, hold_s: 2.0}
 protocol:
   enabled: true
-  link: {latency_min_s: 0.5, latency_max_s: 2.0, loss_probability: 0.1, duplicate_probability: 0.05}
   failure_policy: report_and_wait
   expected_docking_time_s: 200    # line length 30 + 0.5 m/s x 200 s x 1.5 = 180 m
   dock_hold_s: 30                 # docked this long, then the SV releases
