@@ -20,6 +20,8 @@ envelope:
   # Keep clear of the TAUV hull: closing speed on it against the hull clearance (the hulls from the URDFs).
   keep_clear_enabled: true
   keep_clear: {min_mps: 0.10, max_mps: 1.0, slope_per_s: 0.15, start_m: 0.30}
+  # On estimates: clearance less k sigma, closing speed plus k sigma (the filter's covariance), capped.
+  keep_clear_margin: {k_sigma: 2.0, max_position_m: 0.30, max_velocity_mps: 0.05}
 waypoints:
   - {name: approach, offset_from_dock: {x: -1.5, y: 0.0, z: 4.0}, threshold_m: 3.0, law: zem}
   - {name: above_interface, offset_from_dock: {x: 0.0, y: 0.0, z: 2.0}, threshold_m: 1.0, law: pid}

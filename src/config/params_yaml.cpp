@@ -74,6 +74,11 @@ void readEnvelope(const MapReader& m, guidance::SafetyEnvelopeParams& p) {
   if (auto r = m.optionalChild("relative")) readSpeedProfile(*r, p.relative);
   m.read("keep_clear_enabled", p.keep_clear_enabled);
   if (auto k = m.optionalChild("keep_clear")) readSpeedProfile(*k, p.keep_clear);
+  if (auto k = m.optionalChild("keep_clear_margin")) {
+    k->read("k_sigma", p.keep_clear_margin.k_sigma);
+    k->read("max_position_m", p.keep_clear_margin.max_position_m);
+    k->read("max_velocity_mps", p.keep_clear_margin.max_velocity_mps);
+  }
 }
 
 void readMpc(const MapReader& m, guidance::MpcParams& p) {

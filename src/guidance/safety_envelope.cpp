@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/guidance/safety_envelope.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -36,6 +38,16 @@ Status SafetyEnvelopeParams::validate() const {
   if (Status s = relative.validate("relative"); !s) return s;
   if (Status s = keep_clear.validate("keep_clear"); !s) return s;
   if (Status s = hull.validate(); !s) return s;
+  const KeepClearMargin& m = keep_clear_margin;
+  if (!(m.k_sigma >= 0.0 && m.k_sigma <= 10.0))
+    return Status::invalid("guidance.envelope.keep_clear_margin.k_sigma must be in [0, 10], got " + formatNumber(m.k_sigma));
+  if (!(m.max_position_m >= 0.0 && m.max_position_m <= 5.0))
+    return Status::invalid("guidance.envelope.keep_clear_margin.max_position_m must be in [0, 5] m, got " +
+                           formatNumber(m.max_position_m));
+  if (!(m.max_velocity_mps >= 0.0 && m.max_velocity_mps <= 0.5 * keep_clear.min_mps))
+    return Status::invalid("guidance.envelope.keep_clear_margin.max_velocity_mps must be in [0, keep_clear.min_mps / 2 = " +
+                           formatNumber(0.5 * keep_clear.min_mps) + "] m/s (closing at the hull stays allowed), got " +
+                           formatNumber(m.max_velocity_mps));
   if (!(time_constant_s >= 0.05 && time_constant_s <= 100.0))
     return Status::invalid("guidance.envelope.time_constant_s must be in [0.05, 100] s, got " + formatNumber(time_constant_s));
   return Status::ok();
@@ -124,6 +136,50 @@ HullClearance hullClearance(const HullGeometry& g, const geo::Pose& ds, const ge
   return out;
 }
 
+namespace {
+
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+
+bool usableSigma(double s) noexcept { return std::isfinite(s) && s >= 0.0; }
+
+/// P finite, symmetric to rounding and positive semi-definite (fixed-size LDLT: no allocation).
+bool usableCovariance(const Mat12& P) noexcept {
+  if (!P.allFinite()) return false;
+  const double scale = P.cwiseAbs().maxCoeff();
+  if (scale > 1e12) return false;  // beyond any sea: and j' P j would lose all precision
+  if (((P - P.transpose()).cwiseAbs().maxCoeff()) > 1e-9 * (1.0 + scale)) return false;
+  if (P.diagonal().minCoeff() < 0.0) return false;
+  const Eigen::LDLT<Mat12> ldlt(P);
+  return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() >= -1e-12 * (1.0 + scale);
+}
+
+}  // namespace
+
+KeepClearMargins keepClearMargins(const KeepClearMargin& p, const KeepClearUncertainty* u, const Vec3& n,
+                                  const Vec3& r_p, const Vec3& w_tauv, const Vec3& r_q, const Vec3& w_ds) noexcept {
+  KeepClearMargins out;
+  if (u == nullptr) return out;
+  const KeepClearMargins fallback{p.max_position_m, p.max_velocity_mps, true};
+  if (!usableSigma(u->ds_position_sigma_m) || !usableSigma(u->ds_angle_sigma_rad) ||
+      !usableSigma(u->ds_velocity_sigma_mps) || !usableCovariance(u->tauv_covariance) || !n.allFinite() ||
+      !r_p.allFinite() || !w_tauv.allFinite() || !r_q.allFinite() || !w_ds.allFinite())
+    return fallback;
+  Vec12 jh = Vec12::Zero(), jc = Vec12::Zero();
+  jh.segment<3>(0) = n;
+  jh.segment<3>(3) = r_p.cross(n);
+  jc.segment<3>(3) = r_p.cross(n.cross(w_tauv));
+  jc.segment<3>(6) = n;
+  jc.segment<3>(9) = r_p.cross(n);
+  const double sp = u->ds_position_sigma_m, sa = u->ds_angle_sigma_rad, sv = u->ds_velocity_sigma_mps;
+  const double var_h = jh.dot(u->tauv_covariance * jh) + sp * sp + sa * sa * r_q.cross(n).squaredNorm();
+  const double var_c = jc.dot(u->tauv_covariance * jc) + sv * sv + sa * sa * r_q.cross(n.cross(w_ds)).squaredNorm();
+  // PSD to rounding: a quadratic form a hair below zero is zero; anything else is a fault.
+  if (!(std::isfinite(var_h) && std::isfinite(var_c) && var_h >= -1e-12 && var_c >= -1e-12)) return fallback;
+  out.position_m = std::min(p.k_sigma * std::sqrt(std::max(0.0, var_h)), p.max_position_m);
+  out.velocity_mps = std::min(p.k_sigma * std::sqrt(std::max(0.0, var_c)), p.max_velocity_mps);
+  return out;
+}
+
 void EnvelopeCounters::add(const EnvelopeResult& r, double correction, bool hold) noexcept {
   ++steps;
   if (hold) ++hold_steps;
@@ -133,7 +189,10 @@ void EnvelopeCounters::add(const EnvelopeResult& r, double correction, bool hold
   if (std::isfinite(correction)) max_correction_mps2 = std::max(max_correction_mps2, correction);
   if (r.hull_limit_mps > 0.0) {  // the keep-clear limit was evaluated
     min_clearance_m = std::min(min_clearance_m, r.clearance_m);
-    max_hull_excess_mps = std::max(max_hull_excess_mps, r.hull_closing_mps - r.hull_limit_mps);
+    max_hull_excess_mps = std::max(max_hull_excess_mps, r.hull_closing_mps + r.velocity_margin_mps - r.hull_limit_mps);
+    if (r.margin_fallback) ++margin_fallbacks;
+    max_position_margin_m = std::max(max_position_margin_m, r.position_margin_m);
+    max_velocity_margin_mps = std::max(max_velocity_margin_mps, r.velocity_margin_mps);
   }
 }
 
@@ -222,7 +281,7 @@ Vec3 projectPrioritised(const Vec3& a, HalfSpaces h) {
 
 EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
                              const Vec3& a_q, double max_acc, const KinematicState* ds, const KinematicState* tauv,
-                             bool dock_limits) noexcept {
+                             bool dock_limits, const KeepClearUncertainty* unc) noexcept {
   EnvelopeResult out;
   out.linear_acc = a_cmd;
   if (!a_cmd.allFinite()) return out;
@@ -259,17 +318,25 @@ EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, c
     const HullClearance hc = hullClearance(p.hull, ds->pose, tauv->pose);
     const Vec3 u = -hc.normal;  // towards the TAUV hull
     const Vec3 v_rel = ds->pointVelocity(hc.ds_point_in_ds) - tauv->pointVelocity(hc.tauv_point_in_tauv);
-    const double c = u.dot(v_rel);
     // The DS point's acceleration less the CG's (its rotation; the command moves the CG).
     const Vec3 r_q = ds->pose.orientation * hc.ds_point_in_ds;
     const Vec3 a_rot = ds->twist.angular.cross(ds->twist.angular.cross(r_q));
+    // The estimates' uncertainty: the clearance shrunk, the closing speed raised (h', c').
+    const KeepClearMargins m = keepClearMargins(p.keep_clear_margin, unc, hc.normal,
+                                                tauv->pose.orientation * hc.tauv_point_in_tauv, tauv->twist.angular,
+                                                r_q, ds->twist.angular);
+    const double clearance = hc.clearance_m - m.position_m;
+    const double c = u.dot(v_rel) + m.velocity_mps;
+    out.position_margin_m = m.position_m;
+    out.velocity_margin_mps = m.velocity_mps;
+    out.margin_fallback = m.fallback;
     out.clearance_m = hc.clearance_m;
-    out.hull_closing_mps = c;
-    out.hull_limit_mps = p.keep_clear.limit(hc.clearance_m);
-    if (std::isfinite(c) && std::isfinite(hc.clearance_m)) {
+    out.hull_closing_mps = c - m.velocity_mps;
+    out.hull_limit_mps = p.keep_clear.limit(clearance);
+    if (std::isfinite(c) && std::isfinite(clearance)) {
       h[2].active = true;
       h[2].n = u;
-      h[2].b = (out.hull_limit_mps - c) / tau - p.keep_clear.derivative(hc.clearance_m) * c +
+      h[2].b = (out.hull_limit_mps - c) / tau - p.keep_clear.derivative(clearance) * c +
                u.dot(tauv->pointAcceleration(hc.tauv_point_in_tauv)) - u.dot(a_rot);
       if (!std::isfinite(h[2].b)) h[2].active = false;
     }
@@ -306,13 +373,13 @@ EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, c
 
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
                                    const Vec3& a_q, double max_acc) noexcept {
-  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, nullptr, nullptr, true);
+  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, nullptr, nullptr, true, nullptr);
 }
 
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
                                    const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
-                                   bool dock_limits) noexcept {
-  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, &ds, &tauv, dock_limits);
+                                   bool dock_limits, const KeepClearUncertainty* uncertainty) noexcept {
+  return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, &ds, &tauv, dock_limits, uncertainty);
 }
 
 }  // namespace mobidock::guidance

@@ -361,13 +361,18 @@ Status DsOnboard::plan(double t_s) {
   return Status::ok();
 }
 
+const guidance::KeepClearUncertainty* DsOnboard::uncertainty() const noexcept {
+  // The truth odometry's states are exact: no margin.
+  return params_.odometry == DsOdometry::kUkf ? &uncertainty_ : nullptr;
+}
+
 void DsOnboard::brake(const Vec3& v_water) noexcept {
   guidance::GuidanceOutput& g = out_.guidance;
   g.command.linear_acc = -v_water / kHoldBrakeTauS;
   g.command.angular_acc = -out_.ds_estimate.twist.angular / kHoldBrakeTauS;
   // The filter still predicts the TAUV: where that prediction closes on the DS the brake
   // gives way to backing off (the keep-clear limit alone; far or receding, the brake stays).
-  g.envelope = guidance_.holdKeepClear(out_.ds_estimate, out_.tauv_estimate, g.command.linear_acc);
+  g.envelope = guidance_.holdKeepClear(out_.ds_estimate, out_.tauv_estimate, g.command.linear_acc, uncertainty());
   g.command.linear_acc = g.envelope.linear_acc;
   out_.thrust_n = controller_.thrusts(out_.ds_estimate, v_water, g.command.linear_acc, g.command.angular_acc, nullptr,
                                       &out_.allocation);
@@ -394,7 +399,7 @@ void DsOnboard::backAway(const Vec3& v_water, double t_s) noexcept {
   guidance::GuidanceOutput& g = out_.guidance;
   g.command.linear_acc = a;
   g.command.angular_acc = -ds.twist.angular / kHoldBrakeTauS;
-  g.envelope = guidance_.holdKeepClear(ds, tauv, g.command.linear_acc);
+  g.envelope = guidance_.holdKeepClear(ds, tauv, g.command.linear_acc, uncertainty());
   a = g.envelope.linear_acc;
   // The separation limit (mandatory, last): the target lies astern of and above the TAUV,
   // which from ahead or below is on the far side of it. The DS never accelerates towards the
@@ -498,6 +503,11 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
     out_.ds_estimate.pose = ds_nav_.pose;
     out_.ds_estimate.twist.linear = ds_nav_.velocity;
     out_.ds_estimate.twist.angular = ds_nav_.angular_velocity;
+    // The keep-clear margin's inputs: the filter's covariance and the DS fix's stated sigmas.
+    uncertainty_.tauv_covariance = filter_.covariance();
+    uncertainty_.ds_position_sigma_m = ds_nav_.position_sigma_m;
+    uncertainty_.ds_angle_sigma_rad = ds_nav_.angle_sigma_rad;
+    uncertainty_.ds_velocity_sigma_mps = ds_nav_.velocity_sigma_mps;
   } else {
     out_.ds_estimate = truth_.ds;
     out_.tauv_estimate = truth_.tauv;
@@ -545,7 +555,7 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
   } else if (out_.hold == DsHold::kNoDsNav) {
     if (out_.activity == DsActivity::kApproach) ++counters_.hold_no_ds_nav_steps;  // no basis even for braking
   } else if (steer) {
-    out_.guidance = guidance_.step(out_.ds_estimate, out_.tauv_estimate, dt_s);
+    out_.guidance = guidance_.step(out_.ds_estimate, out_.tauv_estimate, dt_s, uncertainty());
     out_.guidance_stepped = true;
     if (out_.guidance.status != guidance::StepStatus::kOk) ++counters_.guidance_faults;
     out_.thrust_n = controller_.thrusts(out_.ds_estimate, v_water, out_.guidance.command.linear_acc,

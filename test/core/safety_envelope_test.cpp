@@ -10,7 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 namespace mobidock::guidance {
 namespace {
@@ -531,6 +534,185 @@ TEST(WaylineGuidance, ResetLawsForgetsTheIntegralButKeepsTheCounters) {
   const Vec3 a_reset = used.step(ds, tauv, 0.1).command.linear_acc;
   EXPECT_EQ(a_reset, fresh.step(ds, tauv, 0.1).command.linear_acc);
   EXPECT_NE(copy_without_reset.step(ds, tauv, 0.1).command.linear_acc, a_reset);
+}
+
+// ---- The keep-clear limit's uncertainty margin (safety_envelope.hpp, "Uncertainty margin") ----
+// RisingTauv: n = +z (TAUV to DS), h = 0.5545, c_h = 0.5, Vh(h) = 0.138175, bound a_z >= 0.436825.
+// With the margins the bound is  a_z >= -(Vh(h - m_h) - (c_h + m_c)) + 0.15 (c_h + m_c).
+
+namespace margin {
+constexpr int kP = 0, kTheta = 3, kV = 6, kW = 9;  // the filter's tangent blocks
+}
+
+TEST(KeepClearMargin, APositionSigmaAlongNShrinksTheClearanceByKSigma) {
+  // sigma_z = 0.05 m, k = 2: m_h = 0.1, h' = 0.4545, Vh = 0.1 + 0.15 x 0.1545 = 0.123175, so
+  // a_z >= -(0.123175 - 0.5) + 0.075 = 0.451825: 2 x 0.05 x 0.15 = 0.015 above the bound.
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.05 * 0.05;
+  const EnvelopeResult r = applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv,
+                                               false, &u);
+  EXPECT_NEAR(r.position_margin_m, 0.1, 1e-15);
+  EXPECT_EQ(r.velocity_margin_mps, 0.0);
+  EXPECT_FALSE(r.margin_fallback);
+  EXPECT_NEAR(r.clearance_m, 0.5545, 1e-12);  // reported as estimated
+  EXPECT_NEAR(r.hull_limit_mps, 0.123175, 1e-12);
+  expectVecNear(r.linear_acc, Vec3(0, 0, 0.451825), 1e-12);
+}
+
+TEST(KeepClearMargin, AVelocitySigmaAlongNRaisesTheClosingSpeedByKSigma) {
+  // sigma_vz = 0.01 m/s: m_c = 0.02, c' = 0.52: a_z >= -(0.138175 - 0.52) + 0.078 = 0.459825
+  // (0.02 x (1 + 0.15) above the bound).
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  const EnvelopeResult r = applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv,
+                                               false, &u);
+  EXPECT_EQ(r.position_margin_m, 0.0);
+  EXPECT_NEAR(r.velocity_margin_mps, 0.02, 1e-15);
+  EXPECT_NEAR(r.hull_closing_mps, 0.5, 1e-12);  // the estimate's, without the margin
+  EXPECT_NEAR(r.hull_limit_mps, 0.138175, 1e-12);
+  expectVecNear(r.linear_acc, Vec3(0, 0, 0.459825), 1e-12);
+}
+
+TEST(KeepClearMargin, AnUncertaintyAcrossNChangesNothing) {
+  // Unit variances in x and y for position and velocity: nothing along n = z.
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  for (const int b : {margin::kP, margin::kV})
+    for (const int i : {0, 1}) u.tauv_covariance(b + i, b + i) = 1.0;
+  u.tauv_covariance(margin::kP, margin::kP + 1) = u.tauv_covariance(margin::kP + 1, margin::kP) = 0.5;
+  const SafetyEnvelopeParams p;
+  const EnvelopeResult with = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
+  const EnvelopeResult without = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false);
+  EXPECT_EQ(with.position_margin_m, 0.0);
+  EXPECT_EQ(with.velocity_margin_mps, 0.0);
+  EXPECT_EQ(with.linear_acc, without.linear_acc);
+  EXPECT_EQ(with.hull_limit_mps, without.hull_limit_mps);
+  expectVecNear(with.linear_acc, Vec3(0, 0, kRisingBound), 1e-12);
+}
+
+TEST(KeepClearMargin, LeverArmsCarryAttitudeAndRateErrors) {
+  const KeepClearMargin p;
+  KeepClearUncertainty u;
+  // TAUV nose 0.611 m ahead (r_P = 0.611 x), n = +z: a pitch error of 0.01 rad moves it
+  // 0.00611 m along n, a pitch-rate error of 0.02 rad/s 0.01222 m/s: m_h = 0.01222, m_c = 0.02444.
+  u.tauv_covariance(margin::kTheta + 1, margin::kTheta + 1) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kW + 1, margin::kW + 1) = 0.02 * 0.02;
+  KeepClearMargins m = keepClearMargins(p, &u, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 0.01222, 1e-15);
+  EXPECT_NEAR(m.velocity_mps, 0.02444, 1e-15);
+  // Yaw errors move it across n: nothing.
+  KeepClearUncertainty yaw;
+  yaw.tauv_covariance(margin::kTheta + 2, margin::kTheta + 2) = 0.01 * 0.01;
+  m = keepClearMargins(p, &yaw, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.0);
+  EXPECT_EQ(m.velocity_mps, 0.0);
+  // A TAUV point 1 m ahead, yawing at 1 rad/s, moves at 1 m/s in y; a yaw error of 0.01 rad
+  // turns that velocity by 0.01 rad: 0.01 m/s along n = x. m_c = 0.02, m_h = 0 (across).
+  m = keepClearMargins(p, &yaw, Vec3::UnitX(), Vec3(1, 0, 0), Vec3(0, 0, 1), kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.0);
+  EXPECT_NEAR(m.velocity_mps, 0.02, 1e-15);
+  // The DS fix's sigmas: position 0.03 m with a TAUV sigma of 0.04 m along n gives
+  // k sqrt(0.03^2 + 0.04^2) = 0.1; the DS attitude 0.01 rad at a DS point 0.5 m off n's line
+  // adds 0.005 m in quadrature; velocity 0.01 m/s: m_c = 0.02.
+  KeepClearUncertainty ds;
+  ds.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.04 * 0.04;
+  ds.ds_position_sigma_m = 0.03;
+  ds.ds_velocity_sigma_mps = 0.01;
+  m = keepClearMargins(p, &ds, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 0.1, 1e-14);
+  EXPECT_NEAR(m.velocity_mps, 0.02, 1e-15);
+  ds.ds_angle_sigma_rad = 0.01;
+  m = keepClearMargins(p, &ds, Vec3::UnitZ(), kZero, kZero, Vec3(0.5, 0, -0.35), kZero);
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(0.05 * 0.05 + 0.005 * 0.005), 1e-14);
+}
+
+TEST(KeepClearMargin, CapsAndNoUncertainty) {
+  const KeepClearMargin p;
+  EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
+  EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).velocity_mps, 0.0);
+  KeepClearUncertainty big;
+  big.tauv_covariance = 25.0 * Mat12::Identity();  // a filter just initialised: 5 m, 5 m/s
+  const KeepClearMargins m = keepClearMargins(p, &big, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.30);
+  EXPECT_EQ(m.velocity_mps, 0.05);
+  EXPECT_FALSE(m.fallback);
+  KeepClearMargin k0;
+  k0.k_sigma = 0.0;  // switched off
+  EXPECT_EQ(keepClearMargins(k0, &big, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
+}
+
+TEST(KeepClearMargin, AnUnusableUncertaintyGivesTheFallbackNeverNaN) {
+  const RisingTauv s;
+  const SafetyEnvelopeParams p;
+  // The fallback margins (0.30 m, 0.05 m/s): h' = 0.2545 is on the flat part, Vh = 0.10,
+  // c' = 0.55 (Vh' = 0 on the flat part): a_z >= -(0.10 - 0.55) = 0.45.
+  std::vector<KeepClearUncertainty> bad(6);
+  bad[0].tauv_covariance(2, 2) = std::nan("");
+  bad[1].tauv_covariance(7, 7) = std::numeric_limits<double>::infinity();
+  bad[2].tauv_covariance(2, 2) = -1e-4;                              // negative variance
+  bad[3].tauv_covariance(0, 0) = bad[3].tauv_covariance(1, 1) = 1.0;
+  bad[3].tauv_covariance(0, 1) = bad[3].tauv_covariance(1, 0) = 2.0;  // indefinite, diagonal fine
+  bad[4].tauv_covariance(0, 1) = 1.0;                                // not symmetric
+  bad[5].ds_velocity_sigma_mps = std::nan("");
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const EnvelopeResult r = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &bad[i]);
+    EXPECT_TRUE(r.margin_fallback) << i;
+    EXPECT_EQ(r.position_margin_m, 0.30) << i;
+    EXPECT_EQ(r.velocity_margin_mps, 0.05) << i;
+    ASSERT_TRUE(r.linear_acc.allFinite()) << i;
+    expectVecNear(r.linear_acc, Vec3(0, 0, 0.45), 1e-12);
+  }
+  // A positive semi-definite (singular) covariance is usable.
+  KeepClearUncertainty psd;
+  psd.tauv_covariance(2, 2) = 1e-4;
+  EXPECT_FALSE(applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &psd).margin_fallback);
+}
+
+TEST(KeepClearMargin, DockingStaysAllowedWithTheFullMargins) {
+  // At the docked pose (h = 0.05) descending on the TAUV at 0.04 m/s with the largest margins:
+  // Vh(h - 0.30) = 0.10, c' = 0.09 < 0.10: inside, and a command easing the descent (bound
+  // -n . a <= 0.01) is untouched.
+  const SafetyEnvelopeParams p;
+  KinematicState ds, tauv;
+  ds.pose = poseAt(Vec3(0, 0, 0.4955));
+  ds.twist.linear = Vec3(0, 0, -0.04);
+  KeepClearUncertainty big;
+  big.tauv_covariance = Mat12::Identity();
+  const Vec3 a(0.01, 0.02, -0.005);
+  const EnvelopeResult r = applySafetyEnvelope(p, a, kZero, kZero, kZero, 0.3, ds, tauv, false, &big);
+  EXPECT_EQ(r.position_margin_m, 0.30);
+  EXPECT_EQ(r.velocity_margin_mps, 0.05);
+  EXPECT_EQ(r.status, EnvelopeStatus::kInactive);
+  EXPECT_EQ(r.linear_acc, a);
+}
+
+TEST(KeepClearMargin, ValidationAndYamlNameTheField) {
+  SafetyEnvelopeParams p;
+  p.keep_clear_margin.max_velocity_mps = 0.06;  // above keep_clear.min_mps / 2
+  Status st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_velocity_mps"), std::string::npos) << st.message();
+  p = SafetyEnvelopeParams{};
+  p.keep_clear_margin.k_sigma = std::nan("");
+  st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.k_sigma"), std::string::npos) << st.message();
+  p = SafetyEnvelopeParams{};
+  p.keep_clear_margin.max_position_m = -0.1;
+  st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_position_m"), std::string::npos) << st.message();
+  const config::MapReader m = config::MapReader::fromString(
+      "envelope: {keep_clear_margin: {k_sigma: 3.0, max_position_m: 0.2, max_velocity_mps: 0.04}}\n", "test");
+  const GuidanceParams h = config::loadGuidanceParams(m, Vec3(0, 0, 0.6), LawType::kPid);
+  EXPECT_EQ(h.envelope.keep_clear_margin.k_sigma, 3.0);
+  EXPECT_EQ(h.envelope.keep_clear_margin.max_position_m, 0.2);
+  EXPECT_EQ(h.envelope.keep_clear_margin.max_velocity_mps, 0.04);
+  const GuidanceParams f =
+      config::loadGuidanceFile(std::string(MOBIDOCK_CONFIG_DIR) + "/guidance.yaml", Vec3(0, 0, 0.6), LawType::kPid);
+  EXPECT_EQ(f.envelope.keep_clear_margin.k_sigma, 2.0);
 }
 
 }  // namespace

@@ -316,3 +316,57 @@ TEST(DsOnboardActivity, EachLaterProtocolStateCommandsAsDocumented) {
 
 }  // namespace
 }  // namespace mobidock::onboard
+
+namespace mobidock::onboard {
+namespace {
+
+// The keep-clear limit's margin (guidance/safety_envelope.hpp): under ukf odometry from the
+// filter's covariance and the DS fix's sigmas, under truth odometry none. Just after
+// configure() the filter holds its initial covariance (5 m, 0.2 m/s): both margins at their
+// caps, 0.30 m and 0.05 m/s; a DS fix stating a NaN sigma gives the fallback (the same caps),
+// never a NaN thrust.
+TEST(DsOnboardKeepClearMargin, FromTheFilterUnderUkfNoneUnderTruth) {
+  const Vec3 p_ds(-1.0, 0.5, -19.0), p_tauv(0, 0, -20);
+  {
+    auto ds = runningDs(dsParams());
+    ASSERT_TRUE(ds);
+    ds->receive(dsFix(p_ds, Vec3(1, 0, 0), 0.0), 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.30);
+    EXPECT_EQ(o.guidance.envelope.velocity_margin_mps, 0.05);
+    EXPECT_FALSE(o.guidance.envelope.margin_fallback);
+    EXPECT_EQ(ds->envelopeCounters().max_position_margin_m, 0.30);
+  }
+  {
+    auto ds = runningDs(dsParams());
+    ASSERT_TRUE(ds);
+    estimation::Measurement f = dsFix(p_ds, Vec3(1, 0, 0), 0.0);
+    f.velocity_sigma_mps = std::nan("");
+    ds->receive(f, 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_TRUE(o.guidance.envelope.margin_fallback);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.30);
+    EXPECT_TRUE(o.thrust_n.allFinite());
+    EXPECT_EQ(o.status, DsStepStatus::kOk);
+    EXPECT_EQ(ds->envelopeCounters().margin_fallbacks, 1u);
+  }
+  {
+    auto ds = runningDs(dsParams(DsOdometry::kTruth, false));
+    ASSERT_TRUE(ds);
+    geo::KinematicState dss, tauv;
+    dss.pose.position = p_ds;
+    tauv.pose.position = p_tauv;
+    dss.twist.linear = tauv.twist.linear = Vec3(1, 0, 0);
+    ds->receive(PerfectNavigation{0.0, dss, tauv}, 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.0);
+    EXPECT_EQ(o.guidance.envelope.velocity_margin_mps, 0.0);
+    EXPECT_GT(o.guidance.envelope.hull_limit_mps, 0.0);  // the keep-clear limit was evaluated
+  }
+}
+
+}  // namespace
+}  // namespace mobidock::onboard

@@ -50,6 +50,7 @@
 ///   limit      c_h <= Vh(h),  Vh the SpeedProfile `keep_clear` (default 0.10 m/s up to 0.30 m
 ///              of clearance, +0.15 m/s per metre, 1.0 m/s from 6.3 m)
 ///   as for the others:  -n . a <= (Vh(h) - c_h) / tau - Vh'(h) c_h - n . a_tauv(P)
+///   (on estimates, with h and c_h replaced by h' and c', the uncertainty margin below)
 ///
 /// so when the TAUV turns into the DS (c_h grows) the DS is made to accelerate along +n, away
 /// from the hull, as far as the limit needs. A DS matching the TAUV's motion (c_h = 0) is
@@ -59,15 +60,47 @@
 /// command is projected on the (up to three) half-spaces; where they have no common point the
 /// keep-clear one wins (the relative limit is dropped first, then the closing one).
 ///
+/// Uncertainty margin on the keep-clear limit. The limit reads *estimates*: the TAUV's from the
+/// odometry filter, the DS's from its navigation. An estimate whose clearance is too large or
+/// whose closing speed is too small lets the DS touch the hull. Given the uncertainty of the
+/// two states (KeepClearUncertainty: the filter's covariance P over its tangent
+/// [dp, dtheta, dv, dw], local frame, left attitude error; the DS fix's stated sigmas), the
+/// limit uses the pessimistic pair
+///
+///   h' = h - m_h,  m_h = min(k sigma_h, margin.max_position_m)
+///   c' = c_h + m_c, m_c = min(k sigma_c, margin.max_velocity_mps)
+///   sigma_h^2 = j_h' P j_h + s_p^2 + s_a^2 |r_Q x n|^2       (first order in the errors)
+///   sigma_c^2 = j_c' P j_c + s_v^2 + s_a^2 |r_Q x (n x w_ds)|^2
+///   j_h = [n, r_P x n, 0, 0],  j_c = [0, r_P x (n x w_tauv), n, r_P x n]
+///
+/// with r_P = R_tauv P and r_Q = R_ds Q the lever arms of the closest points (local frame),
+/// s_p, s_a, s_v the DS fix's position, attitude and velocity sigmas: the variance of h and c_h
+/// along n from the errors of both vehicles' positions, attitudes (through the lever arms) and
+/// velocities, the two vehicles taken as independent (conservative: a relative fix makes the
+/// errors correlated, and the filter already folds its DS pose sigma into a USBL fix). h' and
+/// c' replace h and c_h everywhere in the limit, so an uncertainty across n changes nothing.
+/// k = margin.k_sigma (default 2: a one-sided Gaussian bound exceeded 2.3 % of the time). A
+/// covariance that is not finite, not symmetric or not positive semi-definite, or a sigma that
+/// is negative or not finite, gives the fallback margins max_position_m and max_velocity_mps
+/// (EnvelopeResult::margin_fallback). No uncertainty (nullptr: the truth odometry) gives zero
+/// margins. The caps keep docking possible: h' only shifts the profile, which is flat at
+/// v_min for h' <= start_m, and validate() demands max_velocity_mps <= keep_clear.min_mps / 2, so
+/// at any clearance a closing speed of at least half of v_min (0.05 m/s) stays allowed.
+///
 /// Real-time safe: applySafetyEnvelope and hullClearance are noexcept, allocate nothing, and
-/// their loops have fixed bounds (the 3 axes, at most 8 breakpoints, 7 constraint subsets).
+/// their loops have fixed bounds (the 3 axes, at most 8 breakpoints, 7 constraint subsets; the
+/// margin's fixed-size 12 x 12 LDLT check).
 
 #include "mobidock/guidance/types.hpp"
 #include "mobidock/status.hpp"
 
+#include <Eigen/Core>
+
 #include <cstdint>
 
 namespace mobidock::guidance {
+
+using Mat12 = Eigen::Matrix<double, 12, 12>;
 
 /// V(d) = clamp(v_min + slope (d - start), v_min, v_max).
 struct SpeedProfile {
@@ -110,6 +143,33 @@ struct HullClearance {
 /// n is taken from P to the box centre (any way out serves).
 HullClearance hullClearance(const HullGeometry& g, const geo::Pose& ds, const geo::Pose& tauv) noexcept;
 
+/// How the keep-clear limit allows for the uncertainty of the estimates (see the file comment).
+struct KeepClearMargin {
+  double k_sigma = 2.0;            ///< k [-], the margins are k standard deviations, [0, 10]
+  double max_position_m = 0.30;    ///< [m] cap of m_h, and the fallback, [0, 5]
+  double max_velocity_mps = 0.05;  ///< [m/s] cap of m_c, and the fallback, [0, keep_clear.min_mps / 2]
+};
+
+/// The uncertainty of the two states the keep-clear limit reads.
+struct KeepClearUncertainty {
+  /// The TAUV filter's covariance over its tangent [dp (m), dtheta (rad, left, local frame),
+  /// dv (m/s), dw (rad/s)], all local frame (estimation::TauvFilter::covariance()).
+  Mat12 tauv_covariance = Mat12::Zero();
+  double ds_position_sigma_m = 0.0;    ///< [m] the DS navigation fix's stated 1-sigma, per axis
+  double ds_angle_sigma_rad = 0.0;     ///< [rad] its attitude 1-sigma, per axis
+  double ds_velocity_sigma_mps = 0.0;  ///< [m/s] its velocity 1-sigma, per axis
+};
+
+/// The margins for one geometry: m_h [m] and m_c [m/s] as in the file comment; `fallback`
+/// when the uncertainty was unusable (then the caps). nullptr: zero margins. Exposed for tests.
+struct KeepClearMargins {
+  double position_m = 0.0;
+  double velocity_mps = 0.0;
+  bool fallback = false;
+};
+KeepClearMargins keepClearMargins(const KeepClearMargin& p, const KeepClearUncertainty* u, const Vec3& n,
+                                  const Vec3& r_p, const Vec3& w_tauv, const Vec3& r_q, const Vec3& w_ds) noexcept;
+
 struct SafetyEnvelopeParams {
   bool enabled = true;
   /// Closing speed towards the docking point: 0.10 m/s within 0.25 m, +0.2 m/s per metre.
@@ -123,6 +183,7 @@ struct SafetyEnvelopeParams {
   /// room for the rest of the command and for thrust the DS does not get (docs/guidance.md).
   SpeedProfile keep_clear{0.10, 1.0, 0.15, 0.30};
   bool keep_clear_enabled = true;  ///< the keep-clear limit (needs `enabled` too)
+  KeepClearMargin keep_clear_margin;  ///< its allowance for the estimates' uncertainty
   HullGeometry hull;               ///< set from the vehicles' URDFs by the trial
   double time_constant_s = 1.0;  ///< tau [s], how fast a speed beyond its limit is brought back
 
@@ -146,9 +207,12 @@ struct EnvelopeResult {
   double relative_speed_mps = 0.0; ///< s
   double relative_limit_mps = 0.0; ///< Vr(d)
   double clearance_m = 0.0;        ///< h (0 when no TAUV state was given)
-  double hull_closing_mps = 0.0;   ///< c_h
-  double hull_limit_mps = 0.0;     ///< Vh(h)
+  double hull_closing_mps = 0.0;   ///< c_h (of the estimates, without the margin)
+  double hull_limit_mps = 0.0;     ///< Vh(h'), h' = clearance_m - position_margin_m
   bool keep_clear_active = false;  ///< the keep-clear half-space bound the command this step
+  double position_margin_m = 0.0;  ///< m_h: clearance_m less this was used
+  double velocity_margin_mps = 0.0;  ///< m_c: hull_closing_mps plus this was used
+  bool margin_fallback = false;    ///< the uncertainty was unusable: the fallback margins
 };
 
 /// Running counts, for logs and the trial summary.
@@ -160,7 +224,10 @@ struct EnvelopeCounters {
   std::uint64_t keep_clear = 0;      ///< steps in which the keep-clear limit bound the command
   std::uint64_t hold_steps = 0;      ///< of `steps`, those applied to a hold's command (applyHoldKeepClear)
   double min_clearance_m = 1e9;      ///< smallest hull clearance h seen [m] (1e9: none yet)
-  double max_hull_excess_mps = 0.0;  ///< largest c_h - Vh(h) seen (> 0: the limit was exceeded)
+  double max_hull_excess_mps = 0.0;  ///< largest c' - Vh(h') seen (> 0: the limit was exceeded)
+  std::uint64_t margin_fallbacks = 0;  ///< steps with the fallback margins (unusable uncertainty)
+  double max_position_margin_m = 0.0;  ///< largest m_h used [m]
+  double max_velocity_margin_mps = 0.0;  ///< largest m_c used [m/s]
 
   /// Adds one step's result; `correction` = |a_out - a_in|.
   void add(const EnvelopeResult& r, double correction, bool hold) noexcept;
@@ -177,10 +244,10 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
 
 /// The same with the keep-clear limit: the DS and TAUV states give the hull clearance, the
 /// point velocities and the TAUV point's acceleration. `dock_limits` false applies the
-/// keep-clear limit alone (a DS in a hold has no docking target, sim/src/trial.cpp); then r_m,
-/// w_mps and a_q are not used.
+/// keep-clear limit alone (a DS in a hold has no docking target, onboard::DsOnboard); then r_m,
+/// w_mps and a_q are not used. `uncertainty` (nullptr: none, zero margins) gives the margins.
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
                                    const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
-                                   bool dock_limits = true) noexcept;
+                                   bool dock_limits = true, const KeepClearUncertainty* uncertainty = nullptr) noexcept;
 
 }  // namespace mobidock::guidance

@@ -93,7 +93,10 @@ class WaylineGuidance {
   /// One control step. Real-time safe for ZEM/PID laws (no allocation, no clock, no throw);
   /// MPC laws see mpc.hpp. Non-finite inputs or dt give a safe braking command and a status.
   /// @param ds DS CG state (local frame); @param tauv TAUV CG state; @param dt_s period [s]
-  GuidanceOutput step(const KinematicState& ds, const KinematicState& tauv, double dt_s) noexcept;
+  /// @param uncertainty of ds and tauv, for the keep-clear limit's margin (nullptr: none, as
+  ///        with the true states; safety_envelope.hpp)
+  GuidanceOutput step(const KinematicState& ds, const KinematicState& tauv, double dt_s,
+                      const KeepClearUncertainty* uncertainty = nullptr) noexcept;
 
   /// Forgets every law's state (PID integrals, MPC warm starts) as if no waypoint had been
   /// active: each law starts clean when next used. Keeps the envelope counters. For a DS that
@@ -102,7 +105,8 @@ class WaylineGuidance {
   /// The keep-clear limit alone (safety_envelope.hpp) on a command that is not the guidance's,
   /// e.g. a hold's brake: the DS backs off a TAUV closing on it. Counted in the envelope
   /// counters (hold_steps). Disabled or not configured: a_cmd unchanged. Real-time safe.
-  EnvelopeResult holdKeepClear(const KinematicState& ds, const KinematicState& tauv, const Vec3& a_cmd) noexcept;
+  EnvelopeResult holdKeepClear(const KinematicState& ds, const KinematicState& tauv, const Vec3& a_cmd,
+                               const KeepClearUncertainty* uncertainty = nullptr) noexcept;
 
   int waypointCount() const { return n_; }
   /// Safety-envelope counts since configure() or reset().

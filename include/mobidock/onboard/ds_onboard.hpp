@@ -27,6 +27,10 @@
 ///     and DsStepStatus::kNonFiniteThrust (defence in depth: the allocator already returns
 ///     finite thrusts for every input).
 ///
+/// Under ukf odometry the keep-clear limit allows for the estimates' uncertainty: the filter's
+/// covariance and the DS fix's stated sigmas (guidance/safety_envelope.hpp, "Uncertainty
+/// margin"); under truth odometry the margin is zero.
+///
 /// The brake, a = -v_water / kHoldBrakeTauS, w_dot = -w / kHoldBrakeTauS, passes the safety
 /// envelope's keep-clear limit against the filter's TAUV prediction
 /// (WaylineGuidance::holdKeepClear): a TAUV predicted to close on the DS makes it back off. A
@@ -295,6 +299,8 @@ class DsOnboard {
   bool flying() const noexcept;         // running or paused
   bool attemptActive() const noexcept;  // the machine in an attempt the DS would fly
   bool approachAllowed() const noexcept;
+  // The keep-clear margin's uncertainty (ukf odometry), nullptr under truth odometry.
+  const guidance::KeepClearUncertainty* uncertainty() const noexcept;
   void brake(const Vec3& v_water) noexcept;
   void backAway(const Vec3& v_water, double t_s) noexcept;
 
@@ -307,6 +313,7 @@ class DsOnboard {
   protocol::Machine machine_;
   const geo::LocalTangentPlane* ltp_ = nullptr;  // for the WGS-84 copy of a negotiated path
 
+  guidance::KeepClearUncertainty uncertainty_;  // this step's, for the keep-clear margin
   estimation::Measurement ds_nav_;  // latest own navigation fix
   bool have_ds_nav_ = false;
   double ds_nav_arrival_s_ = 0.0;
