@@ -110,6 +110,14 @@ Status DsOnboardParams::validate() const {
     if (!(t.min_thrust_n <= 0.0)) return Status::invalid(name + ".min_thrust_n must be <= 0 N");
     if (!(t.max_thrust_n >= 0.0)) return Status::invalid(name + ".max_thrust_n must be >= 0 N");
   }
+  for (std::size_t i = 0; i < failed_thrusters.size(); ++i) {
+    const int k = failed_thrusters[i];
+    const std::string name = "failed_thrusters[" + std::to_string(i) + "] = " + std::to_string(k);
+    if (k < 0 || k >= kDsThrusters)
+      return Status::invalid(name + ": must be a thruster index in [0, " + std::to_string(kDsThrusters - 1) + "]");
+    for (std::size_t j = 0; j < i; ++j)
+      if (failed_thrusters[j] == k) return Status::invalid(name + ": given twice");
+  }
   // The layout must span all six DOF (configure()'s allocator check, named here).
   control::ThrusterAllocator<kDsThrusters> alloc;
   if (Status s = alloc.configure(thrusters); !s) return Status::invalid("thrusters: " + s.message());
@@ -145,6 +153,9 @@ Status DsOnboard::configure(const DsOnboardParams& p, const geo::LocalTangentPla
   if (Status s = filter_.configure(fp, ltp); !s) return Status::invalid("filter." + s.message());
   if (Status s = guidance_.configure(p.guidance); !s) return Status::invalid("guidance." + s.message());
   if (Status s = controller_.configure(p.ds_model, p.thrusters); !s) return s;
+  for (const int k : p.failed_thrusters)  // validated: every index is in range
+    if (!controller_.setThrusterFailed(k, true))
+      return Status::invalid("failed_thrusters: index " + std::to_string(k) + " refused by the allocation");
   if (p.protocol_enabled) {
     if (Status s = machine_.configure(protocol::Party::kDs, p.protocol); !s)
       return Status::invalid("protocol." + s.message());

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace mobidock::onboard {
 namespace {
@@ -366,6 +368,52 @@ TEST(DsOnboardKeepClearMargin, FromTheFilterUnderUkfNoneUnderTruth) {
     EXPECT_EQ(o.guidance.envelope.velocity_margin_mps, 0.0);
     EXPECT_GT(o.guidance.envelope.hull_limit_mps, 0.0);  // the keep-clear limit was evaluated
   }
+}
+
+}  // namespace
+}  // namespace mobidock::onboard
+
+namespace mobidock::onboard {
+namespace {
+
+// DsOnboardParams::failed_thrusters reaches the allocation: the failed thruster gets exactly
+// zero whatever the guidance asks, the others carry the wrench; bad indices are named.
+TEST(DsOnboardFailedThrusters, TheAllocationIsToldAndBadIndicesAreNamed) {
+  DsOnboardParams p = dsParams();
+  p.failed_thrusters = {2};
+  auto ds = runningDs(p);
+  ASSERT_TRUE(ds);
+  auto healthy = runningDs(dsParams());
+  ASSERT_TRUE(healthy);
+  int moved = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double t = k * kDt;
+    for (DsOnboard* d : {ds.get(), healthy.get()}) {
+      d->receive(dsFix(Vec3(t - 6.0, 1.0, -17.0), Vec3(1, 0, 0), t), t);
+      d->receive(WaterTrackVelocity{t, Vec3(1, 0, 0)}, t);
+    }
+    const DsOutputs& o = ds->step(t, kDt);
+    const DsOutputs& h = healthy->step(t, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    ASSERT_EQ(o.thrust_n(2), 0.0) << "k = " << k;
+    if (std::abs(h.thrust_n(2)) > 1.0) ++moved;  // the healthy DS does use thruster 2
+  }
+  EXPECT_GT(moved, 10);
+  for (const auto& [bad, what] : {std::pair<std::vector<int>, const char*>{{8}, "failed_thrusters[0] = 8"},
+                                  {{-1}, "failed_thrusters[0] = -1"},
+                                  {{1, 1}, "failed_thrusters[1] = 1: given twice"}}) {
+    DsOnboardParams q = dsParams();
+    q.failed_thrusters = bad;
+    const Status st = q.validate();
+    ASSERT_FALSE(st) << what;
+    EXPECT_NE(st.message().find(what), std::string::npos) << st.message();
+    DsOnboard d;
+    EXPECT_FALSE(d.configure(q, test::testPlane()));
+  }
+  // configure() again without the failure: the thruster works again.
+  auto again = std::make_unique<DsOnboard>();
+  ASSERT_TRUE(again->configure(p, test::testPlane()));
+  ASSERT_TRUE(again->configure(dsParams(), test::testPlane()));
 }
 
 }  // namespace

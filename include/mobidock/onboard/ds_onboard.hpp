@@ -23,7 +23,8 @@
 ///     kDisengaging or kReleasing -> back away (DisengageParams) and report the clearance;
 ///     `running` in any other protocol state, or `paused` -> hold station (brake to rest in
 ///     the water); every other lifecycle state -> zero thrust;
-///  5. DsController: wrench and thruster allocation; a non-finite thrust becomes zero thrust
+///  5. DsController: wrench and thruster allocation (around the failed thrusters of
+///     DsOnboardParams::failed_thrusters); a non-finite thrust becomes zero thrust
 ///     and DsStepStatus::kNonFiniteThrust (defence in depth: the allocator already returns
 ///     finite thrusts for every input).
 ///
@@ -149,6 +150,12 @@ struct DsOnboardParams {
   guidance::GuidanceParams guidance;                 ///< waylines, laws, metric, envelope (with the hulls)
   control::RigidBodyParams ds_model;                 ///< the DS's rigid-body model (inverse dynamics)
   std::array<DsThruster, kDsThrusters> thrusters{};  ///< body frame, from the CG
+  /// Indices into `thrusters` (0-based) of thrusters that have failed, as the DS's fault
+  /// detection reports them: the allocation gives each exactly zero and spreads the wrench over
+  /// the others (control::ThrusterAllocator::setFailed). Each in [0, kDsThrusters), none twice.
+  /// A set whose remaining thrusters no longer span six DOF is accepted; wrenches outside
+  /// their span come back kSaturated.
+  std::vector<int> failed_thrusters;
   double ds_nav_rate_hz = 10.0;                      ///< [Hz] rate of the DS's own navigation fixes, (0, 1000]
   /// [periods] a water track is used up to this many control periods after the step it
   /// arrived before, then (a DVL dropout) the DS's navigation ground velocity, [1, 1000]
