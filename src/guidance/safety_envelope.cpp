@@ -40,14 +40,16 @@ Status SafetyEnvelopeParams::validate() const {
   if (Status s = hull.validate(); !s) return s;
   const KeepClearMargin& m = keep_clear_margin;
   if (!(m.k_sigma >= 0.0 && m.k_sigma <= 10.0))
-    return Status::invalid("guidance.envelope.keep_clear_margin.k_sigma must be in [0, 10], got " + formatNumber(m.k_sigma));
+    return Status::invalid("guidance.envelope.keep_clear_margin.k_sigma must be in [0, 10], got " +
+                           formatNumber(m.k_sigma));
   if (!(m.max_position_m >= 0.0 && m.max_position_m <= 5.0))
     return Status::invalid("guidance.envelope.keep_clear_margin.max_position_m must be in [0, 5] m, got " +
                            formatNumber(m.max_position_m));
   if (!(m.max_velocity_mps >= 0.0 && m.max_velocity_mps <= 0.5 * keep_clear.min_mps))
-    return Status::invalid("guidance.envelope.keep_clear_margin.max_velocity_mps must be in [0, keep_clear.min_mps / 2 = " +
-                           formatNumber(0.5 * keep_clear.min_mps) + "] m/s (closing at the hull stays allowed), got " +
-                           formatNumber(m.max_velocity_mps));
+    return Status::invalid(
+        "guidance.envelope.keep_clear_margin.max_velocity_mps must be in [0, keep_clear.min_mps / 2 = " +
+        formatNumber(0.5 * keep_clear.min_mps) + "] m/s (closing at the hull stays allowed), got " +
+        formatNumber(m.max_velocity_mps));
   if (!(time_constant_s >= 0.05 && time_constant_s <= 100.0))
     return Status::invalid("guidance.envelope.time_constant_s must be in [0.05, 100] s, got " + formatNumber(time_constant_s));
   return Status::ok();
@@ -322,9 +324,9 @@ EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, c
     const Vec3 r_q = ds->pose.orientation * hc.ds_point_in_ds;
     const Vec3 a_rot = ds->twist.angular.cross(ds->twist.angular.cross(r_q));
     // The estimates' uncertainty: the clearance shrunk, the closing speed raised (h', c').
-    const KeepClearMargins m = keepClearMargins(p.keep_clear_margin, unc, hc.normal,
-                                                tauv->pose.orientation * hc.tauv_point_in_tauv, tauv->twist.angular,
-                                                r_q, ds->twist.angular);
+    const KeepClearMargins m =
+        keepClearMargins(p.keep_clear_margin, unc, hc.normal, tauv->pose.orientation * hc.tauv_point_in_tauv,
+                         tauv->twist.angular, r_q, ds->twist.angular);
     const double clearance = hc.clearance_m - m.position_m;
     const double c = u.dot(v_rel) + m.velocity_mps;
     out.position_margin_m = m.position_m;
@@ -377,8 +379,9 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
 }
 
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
-                                   const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
-                                   bool dock_limits, const KeepClearUncertainty* uncertainty) noexcept {
+                                   const Vec3& a_q, double max_acc, const KinematicState& ds,
+                                   const KinematicState& tauv, bool dock_limits,
+                                   const KeepClearUncertainty* uncertainty) noexcept {
   return applyEnvelope(p, a_cmd, r_m, w_mps, a_q, max_acc, &ds, &tauv, dock_limits, uncertainty);
 }
 

@@ -112,8 +112,8 @@ EnvelopeResult WaylineGuidance::holdKeepClear(const KinematicState& ds, const Ki
   EnvelopeResult r;
   r.linear_acc = a_cmd;
   if (!configured_ || !params_.envelope.enabled || !params_.envelope.keep_clear_enabled) return r;
-  r = applySafetyEnvelope(params_.envelope, a_cmd, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), params_.max_linear_acc, ds, tauv,
-                          /*dock_limits=*/false, uncertainty);
+  r = applySafetyEnvelope(params_.envelope, a_cmd, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), params_.max_linear_acc, ds,
+                          tauv, /*dock_limits=*/false, uncertainty);
   if (!r.linear_acc.allFinite()) r.linear_acc = Vec3::Zero();
   envelope_counters_.add(r, (r.linear_acc - a_cmd).norm(), true);
   return r;
@@ -220,9 +220,10 @@ GuidanceOutput WaylineGuidance::step(const KinematicState& ds, const KinematicSt
 
   // The safety envelope, after the blend, for every law: towards the docking point and clear
   // of the TAUV hull.
-  out.envelope = applySafetyEnvelope(params_.envelope, g.linear_acc, dock.position - ds.pose.position,
-                                     ds.twist.linear - dock.velocity, dock.acceleration, params_.max_linear_acc, ds, tauv,
-                                     /*dock_limits=*/true, uncertainty);
+  out.envelope =
+      applySafetyEnvelope(params_.envelope, g.linear_acc, dock.position - ds.pose.position,
+                          ds.twist.linear - dock.velocity, dock.acceleration, params_.max_linear_acc, ds, tauv,
+                          /*dock_limits=*/true, uncertainty);
   if (params_.envelope.enabled) envelope_counters_.add(out.envelope, (out.envelope.linear_acc - g.linear_acc).norm(), false);
   g.linear_acc = out.envelope.linear_acc;
   if (!g.isFinite()) {  // cannot happen for finite input; never let it out

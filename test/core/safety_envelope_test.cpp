@@ -550,8 +550,8 @@ TEST(KeepClearMargin, APositionSigmaAlongNShrinksTheClearanceByKSigma) {
   const RisingTauv s;
   KeepClearUncertainty u;
   u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.05 * 0.05;
-  const EnvelopeResult r = applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv,
-                                               false, &u);
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
   EXPECT_NEAR(r.position_margin_m, 0.1, 1e-15);
   EXPECT_EQ(r.velocity_margin_mps, 0.0);
   EXPECT_FALSE(r.margin_fallback);
@@ -566,8 +566,8 @@ TEST(KeepClearMargin, AVelocitySigmaAlongNRaisesTheClosingSpeedByKSigma) {
   const RisingTauv s;
   KeepClearUncertainty u;
   u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
-  const EnvelopeResult r = applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv,
-                                               false, &u);
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
   EXPECT_EQ(r.position_margin_m, 0.0);
   EXPECT_NEAR(r.velocity_margin_mps, 0.02, 1e-15);
   EXPECT_NEAR(r.hull_closing_mps, 0.5, 1e-12);  // the estimate's, without the margin
@@ -651,10 +651,10 @@ TEST(KeepClearMargin, AnUnusableUncertaintyGivesTheFallbackNeverNaN) {
   std::vector<KeepClearUncertainty> bad(6);
   bad[0].tauv_covariance(2, 2) = std::nan("");
   bad[1].tauv_covariance(7, 7) = std::numeric_limits<double>::infinity();
-  bad[2].tauv_covariance(2, 2) = -1e-4;                              // negative variance
+  bad[2].tauv_covariance(2, 2) = -1e-4;  // negative variance
   bad[3].tauv_covariance(0, 0) = bad[3].tauv_covariance(1, 1) = 1.0;
   bad[3].tauv_covariance(0, 1) = bad[3].tauv_covariance(1, 0) = 2.0;  // indefinite, diagonal fine
-  bad[4].tauv_covariance(0, 1) = 1.0;                                // not symmetric
+  bad[4].tauv_covariance(0, 1) = 1.0;                                 // not symmetric
   bad[5].ds_velocity_sigma_mps = std::nan("");
   for (std::size_t i = 0; i < bad.size(); ++i) {
     const EnvelopeResult r = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &bad[i]);
@@ -693,7 +693,8 @@ TEST(KeepClearMargin, ValidationAndYamlNameTheField) {
   p.keep_clear_margin.max_velocity_mps = 0.06;  // above keep_clear.min_mps / 2
   Status st = p.validate();
   ASSERT_FALSE(st);
-  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_velocity_mps"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_velocity_mps"), std::string::npos)
+      << st.message();
   p = SafetyEnvelopeParams{};
   p.keep_clear_margin.k_sigma = std::nan("");
   st = p.validate();

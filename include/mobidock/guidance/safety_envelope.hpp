@@ -212,7 +212,7 @@ struct EnvelopeResult {
   bool keep_clear_active = false;  ///< the keep-clear half-space bound the command this step
   double position_margin_m = 0.0;  ///< m_h: clearance_m less this was used
   double velocity_margin_mps = 0.0;  ///< m_c: hull_closing_mps plus this was used
-  bool margin_fallback = false;    ///< the uncertainty was unusable: the fallback margins
+  bool margin_fallback = false;      ///< the uncertainty was unusable: the fallback margins
 };
 
 /// Running counts, for logs and the trial summary.
@@ -225,8 +225,8 @@ struct EnvelopeCounters {
   std::uint64_t hold_steps = 0;      ///< of `steps`, those applied to a hold's command (applyHoldKeepClear)
   double min_clearance_m = 1e9;      ///< smallest hull clearance h seen [m] (1e9: none yet)
   double max_hull_excess_mps = 0.0;  ///< largest c' - Vh(h') seen (> 0: the limit was exceeded)
-  std::uint64_t margin_fallbacks = 0;  ///< steps with the fallback margins (unusable uncertainty)
-  double max_position_margin_m = 0.0;  ///< largest m_h used [m]
+  std::uint64_t margin_fallbacks = 0;    ///< steps with the fallback margins (unusable uncertainty)
+  double max_position_margin_m = 0.0;    ///< largest m_h used [m]
   double max_velocity_margin_mps = 0.0;  ///< largest m_c used [m/s]
 
   /// Adds one step's result; `correction` = |a_out - a_in|.
@@ -247,7 +247,8 @@ EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_
 /// keep-clear limit alone (a DS in a hold has no docking target, onboard::DsOnboard); then r_m,
 /// w_mps and a_q are not used. `uncertainty` (nullptr: none, zero margins) gives the margins.
 EnvelopeResult applySafetyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, const Vec3& r_m, const Vec3& w_mps,
-                                   const Vec3& a_q, double max_acc, const KinematicState& ds, const KinematicState& tauv,
-                                   bool dock_limits = true, const KeepClearUncertainty* uncertainty = nullptr) noexcept;
+                                   const Vec3& a_q, double max_acc, const KinematicState& ds,
+                                   const KinematicState& tauv, bool dock_limits = true,
+                                   const KeepClearUncertainty* uncertainty = nullptr) noexcept;
 
 }  // namespace mobidock::guidance
