@@ -1,12 +1,19 @@
 # SPDX-License-Identifier: Apache-2.0
 # Campaign case 3554 of base seed 1 (mobidock_campaign --print-case 3554), trial seed
-# 10151713264727101752, cut to 45 s: a TAUV turning in a 1.17 m/s current turns its mid-body
-# into the side of the DS. The campaign drew 2.8 deg of rudder, which turned the old TAUV
-# model into the DS at 28 s; the Prestero hull (docs/vehicles.md) turns about three times
-# wider on the same rudder, and without C_A's Munk terms (Fossen's choice) wider again (63 m at
-# 10 deg and 0.5 m/s, 47 m at 13.6), so the case holds the full 13.6 deg to keep the encounter.
-# With this TAUV model: without the keep-clear limit, hull contact at 0.31 m/s at 36.2 s; with
-# it, no contact (0.73 m at the closest). test/sim/trial_test.cpp: KeepClear*.
+# 10151713264727101752, cut to 45 s: a TAUV turning in a current turns its mid-body into the
+# side of the DS. The campaign drew 2.8 deg of rudder, which turned the old TAUV model into the
+# DS at 28 s; the Prestero hull (docs/vehicles.md) turns about three times wider on the same
+# rudder, and without C_A's Munk terms (Fossen's choice) wider again (63 m at 10 deg and
+# 0.5 m/s, 47 m at 13.6), so the case holds the full 13.6 deg to keep the encounter.
+# The current: the case's direction (towards the west-north-west), 0.85 m/s instead of its 1.17.
+# With the T200 thrusters (docs/vehicles.md Thrusters: 809 N forward, 636 N reverse instead
+# of a symmetric 680 N) the DS at 1.17 m/s no longer reached the TAUV without the limit
+# (timeout, no contact) and kept 1.37 m off with it; at 0.85 m/s, measured with
+# mobidock_trial at this seed: without the keep-clear limit hull contact at 0.50 m/s at
+# 32.7 s (collision), with it no contact, 0.553 m at the closest (0.399 m with
+# keep_clear_margin.k_sigma 0). 0.80-0.88 m/s in 0.02 steps give the same outcomes (without:
+# collision at 0.38-0.51 m/s; with: 0.55-0.70 m at the closest); 0.78 m/s no longer collides.
+# test/sim/trial_test.cpp: KeepClear*.
 name: tauv_turns_into_ds
 duration_s: 45
 origin:
@@ -27,8 +34,8 @@ ds:
     z: 6.800000000000001
     yaw_deg: -111.2
 current:
-  east_mps: -0.9500000000000001
-  north_mps: 0.6880000000000001
+  east_mps: -0.688
+  north_mps: 0.499
 sensors:
   ds_nav:
     position_sigma_m: 0.025

@@ -43,10 +43,11 @@ TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
 }
 
 // Campaign case 3554 of base seed 1 as a 45 s scenario: the TAUV, on 13.6 deg of rudder (the
-// case's 2.8 deg before the Prestero hull model, see the data file) in a 1.17 m/s current,
-// turns its mid-body into the side of the DS. Without the keep-clear limit (the envelope
-// before it) that is a collision at 36 s (0.31 m/s); with it the DS backs off and the hulls
-// do not touch.
+// case's 2.8 deg before the Prestero hull model, see the data file) in a 0.85 m/s current (the
+// case's 1.17 m/s: with the T200 thrusters the DS no longer reaches the TAUV there without the
+// limit, see the data file), turns its mid-body into the side of the DS. Without the keep-clear
+// limit (the envelope before it) that is a collision at 32.7 s (0.50 m/s); with it the DS backs
+// off and the hulls do not touch (0.553 m at the closest).
 constexpr std::uint64_t kCase3554Seed = 10151713264727101752ull;
 
 TrialResult runTurningTauv(bool keep_clear) {
@@ -77,7 +78,8 @@ TEST(KeepClearTrial, ATauvTurningIntoTheDsIsKeptClearOfWithTheLimitAndHitWithout
   EXPECT_NE(with.outcome, Outcome::kCollision) << oneLine(with, 0.0);
   EXPECT_GT(with.envelope.keep_clear, 0u) << "the keep-clear limit acted";
   // No contact at all with the TAUV model of docs/vehicles.md (C_A's Munk terms taken as
-  // zero, the case's rudder 13.6 deg): 0.73 m at the closest, a close encounter (< 1 m).
+  // zero, the case's rudder 13.6 deg) and the T200 thrusters, the keep-clear margin on:
+  // 0.553 m at the closest, a close encounter (< 1 m).
   // contact_speed_mps is the check that reads contact: min_clearance_m is tracked only while
   // the limit is on (1e9 with it off, the run below).
   EXPECT_GT(with.envelope.min_clearance_m, 0.0) << "the hulls touched";
