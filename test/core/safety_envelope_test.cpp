@@ -628,6 +628,74 @@ TEST(KeepClearMargin, LeverArmsCarryAttitudeAndRateErrors) {
   EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(0.05 * 0.05 + 0.005 * 0.005), 1e-14);
 }
 
+// Exact hand cases with correlated errors and nonzero DS rate: a sign error in a Jacobian
+// changes these answers (the diagonal cases above cannot see one). Error convention (local
+// frame, left attitude error): dP = dp + dtheta x r_P, dV_P = dv + dw x r_P + w x (dtheta x r_P).
+TEST(KeepClearMargin, CaseACorrelatedHeaveAndPitchPositionMargin) {
+  // n = z, r_P = 0.611 x: n . dP = dp_z + dtheta . (r_P x n) = dp_z - 0.611 dtheta_y, so
+  // var_h = 0.03^2 + 0.611^2 0.02^2 - 2 x 0.611 x 0.5 x 0.03 x 0.02 = 6.827284e-4,
+  // m_h = 2 sqrt(var_h) = 0.0522581 (a flipped r_P x n gives 2 sqrt(1.4159284e-3) = 0.075258).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.03 * 0.03;
+  u.tauv_covariance(margin::kTheta + 1, margin::kTheta + 1) = 0.02 * 0.02;
+  u.tauv_covariance(margin::kP + 2, margin::kTheta + 1) = u.tauv_covariance(margin::kTheta + 1, margin::kP + 2) =
+      0.5 * 0.03 * 0.02;
+  const KeepClearMargins m =
+      keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(6.827284e-4), 1e-12);
+  EXPECT_NEAR(m.position_m, 0.0522581, 1e-7);
+  EXPECT_EQ(m.velocity_mps, 0.0);
+  EXPECT_FALSE(m.fallback);
+}
+
+TEST(KeepClearMargin, CaseBTurningTauvVelocityMargin) {
+  // n = z, r_P = 0.611 x, w_tauv = 0.2 x (rolling): n . dV_P = dv_z + dw . (r_P x n)
+  // + dtheta . (r_P x (n x w)) = dv_z - 0.611 dw_y + 0.1222 dtheta_z (n x w = 0.2 y,
+  // r_P x 0.2 y = 0.1222 z). Sigmas theta_z 0.02, v_z 0.01, w_y 0.01: diagonal alone
+  // var_c = 0.1222^2 0.02^2 + 0.01^2 + 0.611^2 0.01^2 = 1.43305236e-4, m_c = 0.0239420. That
+  // part is blind to the sign of the w x (dtheta x r_P) term, so add corr(theta_z, v_z) = 0.5:
+  // + 2 x 0.1222 x 0.5 x 0.02 x 0.01 = 2.444e-5, var_c = 1.67745236e-4, m_c = 0.0259032
+  // (flipped: 1.18865236e-4, 0.0218051).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kTheta + 2, margin::kTheta + 2) = 0.02 * 0.02;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kW + 1, margin::kW + 1) = 0.01 * 0.01;
+  const Vec3 r_p(0.611, 0, 0), w(0.2, 0, 0);
+  KeepClearMargins m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.43305236e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0239420, 1e-7);
+  EXPECT_EQ(m.position_m, 0.0);  // yaw moves the nose across n
+  u.tauv_covariance(margin::kTheta + 2, margin::kV + 2) = u.tauv_covariance(margin::kV + 2, margin::kTheta + 2) =
+      0.5 * 0.02 * 0.01;
+  m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.67745236e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0259032, 1e-7);
+  // The pitch rate's lever arm, correlated with v_z (corr 0.5): + 2 x (-0.611) x 0.5 x 0.01 x 0.01.
+  u.tauv_covariance(margin::kW + 1, margin::kV + 2) = u.tauv_covariance(margin::kV + 2, margin::kW + 1) =
+      0.5 * 0.01 * 0.01;
+  m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.67745236e-4 - 0.611e-4), 1e-12);
+}
+
+TEST(KeepClearMargin, CaseCTheDsRateAndLeverArm) {
+  // DS only (TAUV covariance zero): n = z, r_Q = (0.3, 0.4, 0), w_ds = (0, 0.5, 0.2),
+  // sigmas position 0.02 m, angle 0.05 rad, velocity 0.01 m/s.
+  // r_Q x n = (0.4, -0.3, 0), |.|^2 = 0.25: var_h = 0.02^2 + 0.05^2 x 0.25 = 1.025e-3.
+  // n x w_ds = (-0.5, 0, 0), r_Q x (n x w_ds) = (0, 0, 0.2), |.|^2 = 0.04:
+  // var_c = 0.01^2 + 0.05^2 x 0.04 = 2e-4, m_c = 2 sqrt(2e-4) = 0.0282843. ((r_Q x n) x w_ds
+  // would give |.|^2 = 0.05 and 0.03; the TAUV's w in place of the DS's gives 0.02.)
+  KeepClearUncertainty u;
+  u.ds_position_sigma_m = 0.02;
+  u.ds_angle_sigma_rad = 0.05;
+  u.ds_velocity_sigma_mps = 0.01;
+  const KeepClearMargins m =
+      keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), kZero, kZero, Vec3(0.3, 0.4, 0), Vec3(0, 0.5, 0.2));
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(1.025e-3), 1e-12);
+  EXPECT_NEAR(m.position_m, 0.0640312, 1e-7);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(2e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0282843, 1e-7);
+}
+
 TEST(KeepClearMargin, CapsAndNoUncertainty) {
   const KeepClearMargin p;
   EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
