@@ -56,3 +56,7 @@ install(TARGETS mobidock_campaign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_executable(mobidock_contact_report apps/contact_report_main.cpp)
 target_link_libraries(mobidock_contact_report PRIVATE mobidock_sim)
 target_compile_options(mobidock_contact_report PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+# How well the keep-clear margin covers the estimates' errors (docs/guidance.md); a diagnostic, not installed.
+add_executable(mobidock_margin_probe apps/margin_probe_main.cpp)
+target_link_libraries(mobidock_margin_probe PRIVATE mobidock_sim)
+target_compile_options(mobidock_margin_probe PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
