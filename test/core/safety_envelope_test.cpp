@@ -696,6 +696,46 @@ TEST(KeepClearMargin, CaseCTheDsRateAndLeverArm) {
   EXPECT_NEAR(m.velocity_mps, 0.0282843, 1e-7);
 }
 
+/// One descent of the DS on a still TAUV below it (n = +z, h = z - 0.4455) under a command
+/// pushing down at 0.3 m/s^2, the DS's acceleration the envelope's output; the guidance reads
+/// a DS estimate biased upwards by `bias_m` and `bias_mps` (clearance too large, closing too
+/// small). Returns the largest c_true - Vh(h_true) over the descent (h_true from 1.0 to 0.1 m),
+/// Vh by hand: 0.10 + 0.15 (h - 0.30) above 0.30 m, 0.10 below.
+double worstTrueExcess(const KeepClearUncertainty* u, double bias_m, double bias_mps) {
+  const SafetyEnvelopeParams p;
+  const double dt = 0.01;
+  double z = 1.4455, vz = 0.0, worst = -1e9;
+  for (int k = 0; k < 20000 && z - 0.4455 > 0.1; ++k) {
+    KinematicState est, tauv;
+    est.pose = poseAt(Vec3(0, 0, z + bias_m));
+    est.twist.linear = Vec3(0, 0, vz + bias_mps);
+    const EnvelopeResult r =
+        applySafetyEnvelope(p, Vec3(0, 0, -0.3), kZero, kZero, kZero, 10.0, est, tauv, false, u);
+    const double h = z - 0.4455, c = -vz;
+    worst = std::max(worst, c - (0.10 + 0.15 * std::max(0.0, h - 0.30)));
+    vz += r.linear_acc.z() * dt;
+    z += vz * dt;
+  }
+  return worst;
+}
+
+TEST(KeepClearMargin, ATwoSigmaBiasAlongNStaysUnderTheTrueLimitOnlyWithTheMargin) {
+  // sigma 0.01 m and 0.01 m/s along n (the TAUV's; the DS's would do the same), the estimate
+  // wrong by 1.9 sigma on the unsafe side in both. With k = 2 the limit holds for the truth:
+  // c_true = c_est + 0.019 <= Vh(h_est - 0.02) - 0.02 + 0.019 <= Vh(h_true) - 0.001. Without
+  // the margin the DS closes at up to Vh(h_est) + 0.019 = Vh(h_true) + 0.019 + 0.15 x 0.019
+  // (measured: -0.0011 with, +0.023 without; with k_sigma = 0 the first check fails).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  const double with = worstTrueExcess(&u, 0.019, 0.019);
+  EXPECT_LT(with, 0.0);
+  EXPECT_GT(with, -0.01);  // and it does come close to the limit: the descent is not just slow
+  const double without = worstTrueExcess(nullptr, 0.019, 0.019);
+  EXPECT_GT(without, 0.015);
+  EXPECT_LT(worstTrueExcess(nullptr, 0.0, 0.0), 1e-3);  // unbiased, no margin needed
+}
+
 TEST(KeepClearMargin, CapsAndNoUncertainty) {
   const KeepClearMargin p;
   EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
