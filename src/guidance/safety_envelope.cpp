@@ -145,14 +145,16 @@ using Vec12 = Eigen::Matrix<double, 12, 1>;
 bool usableSigma(double s) noexcept { return std::isfinite(s) && s >= 0.0; }
 
 /// P finite, symmetric to rounding and positive semi-definite (fixed-size LDLT: no allocation).
+/// The tolerances are relative to P's scale (its largest |entry|): an absolute one let an
+/// indefinite P of small entries (variances ~1e-12, sigma ~1 um) pass as PSD.
 bool usableCovariance(const Mat12& P) noexcept {
   if (!P.allFinite()) return false;
   const double scale = P.cwiseAbs().maxCoeff();
   if (scale > 1e12) return false;  // beyond any sea: and j' P j would lose all precision
-  if (((P - P.transpose()).cwiseAbs().maxCoeff()) > 1e-9 * (1.0 + scale)) return false;
+  if (((P - P.transpose()).cwiseAbs().maxCoeff()) > 1e-9 * scale) return false;
   if (P.diagonal().minCoeff() < 0.0) return false;
   const Eigen::LDLT<Mat12> ldlt(P);
-  return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() >= -1e-12 * (1.0 + scale);
+  return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() >= -1e-12 * scale;
 }
 
 }  // namespace
@@ -160,8 +162,8 @@ bool usableCovariance(const Mat12& P) noexcept {
 KeepClearMargins keepClearMargins(const KeepClearMargin& p, const KeepClearUncertainty* u, const Vec3& n,
                                   const Vec3& r_p, const Vec3& w_tauv, const Vec3& r_q, const Vec3& w_ds) noexcept {
   KeepClearMargins out;
-  if (u == nullptr) return out;
-  const KeepClearMargins fallback{p.max_position_m, p.max_velocity_mps, true};
+  if (u == nullptr || p.k_sigma == 0.0) return out;  // no uncertainty, or the margin switched off
+  const KeepClearMargins fallback{p.max_position_m, p.max_velocity_mps, true, false};
   if (!usableSigma(u->ds_position_sigma_m) || !usableSigma(u->ds_angle_sigma_rad) ||
       !usableSigma(u->ds_velocity_sigma_mps) || !usableCovariance(u->tauv_covariance) || !n.allFinite() ||
       !r_p.allFinite() || !w_tauv.allFinite() || !r_q.allFinite() || !w_ds.allFinite())
@@ -175,10 +177,15 @@ KeepClearMargins keepClearMargins(const KeepClearMargin& p, const KeepClearUncer
   const double sp = u->ds_position_sigma_m, sa = u->ds_angle_sigma_rad, sv = u->ds_velocity_sigma_mps;
   const double var_h = jh.dot(u->tauv_covariance * jh) + sp * sp + sa * sa * r_q.cross(n).squaredNorm();
   const double var_c = jc.dot(u->tauv_covariance * jc) + sv * sv + sa * sa * r_q.cross(n.cross(w_ds)).squaredNorm();
-  // PSD to rounding: a quadratic form a hair below zero is zero; anything else is a fault.
-  if (!(std::isfinite(var_h) && std::isfinite(var_c) && var_h >= -1e-12 && var_c >= -1e-12)) return fallback;
-  out.position_m = std::min(p.k_sigma * std::sqrt(std::max(0.0, var_h)), p.max_position_m);
-  out.velocity_mps = std::min(p.k_sigma * std::sqrt(std::max(0.0, var_c)), p.max_velocity_mps);
+  // PSD to rounding (relative to P's scale and the Jacobians): a quadratic form a hair below
+  // zero is zero; anything else is a fault.
+  const double scale = u->tauv_covariance.cwiseAbs().maxCoeff();
+  const double tol_h = 1e-9 * scale * jh.squaredNorm(), tol_c = 1e-9 * scale * jc.squaredNorm();
+  if (!(std::isfinite(var_h) && std::isfinite(var_c) && var_h >= -tol_h && var_c >= -tol_c)) return fallback;
+  const double mh = p.k_sigma * std::sqrt(std::max(0.0, var_h)), mc = p.k_sigma * std::sqrt(std::max(0.0, var_c));
+  out.position_m = std::min(mh, p.max_position_m);
+  out.velocity_mps = std::min(mc, p.max_velocity_mps);
+  out.capped = mh > p.max_position_m || mc > p.max_velocity_mps;
   return out;
 }
 
@@ -193,6 +200,7 @@ void EnvelopeCounters::add(const EnvelopeResult& r, double correction, bool hold
     min_clearance_m = std::min(min_clearance_m, r.clearance_m);
     max_hull_excess_mps = std::max(max_hull_excess_mps, r.hull_closing_mps + r.velocity_margin_mps - r.hull_limit_mps);
     if (r.margin_fallback) ++margin_fallbacks;
+    if (r.margin_capped) ++margin_capped;
     max_position_margin_m = std::max(max_position_margin_m, r.position_margin_m);
     max_velocity_margin_mps = std::max(max_velocity_margin_mps, r.velocity_margin_mps);
   }
@@ -332,6 +340,7 @@ EnvelopeResult applyEnvelope(const SafetyEnvelopeParams& p, const Vec3& a_cmd, c
     out.position_margin_m = m.position_m;
     out.velocity_margin_mps = m.velocity_mps;
     out.margin_fallback = m.fallback;
+    out.margin_capped = m.capped;
     out.clearance_m = hc.clearance_m;
     out.hull_closing_mps = c - m.velocity_mps;
     out.hull_limit_mps = p.keep_clear.limit(clearance);

@@ -746,9 +746,56 @@ TEST(KeepClearMargin, CapsAndNoUncertainty) {
   EXPECT_EQ(m.position_m, 0.30);
   EXPECT_EQ(m.velocity_mps, 0.05);
   EXPECT_FALSE(m.fallback);
+  EXPECT_TRUE(m.capped);
+  KeepClearUncertainty small;
+  small.tauv_covariance(2, 2) = 0.01 * 0.01;
+  EXPECT_FALSE(keepClearMargins(p, &small, Vec3::UnitZ(), kZero, kZero, kZero, kZero).capped);
   KeepClearMargin k0;
   k0.k_sigma = 0.0;  // switched off
   EXPECT_EQ(keepClearMargins(k0, &big, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
+  // ... the fallback too: k = 0 with an unusable covariance gives zero margins, not the caps.
+  KeepClearUncertainty nan;
+  nan.tauv_covariance(2, 2) = std::nan("");
+  const KeepClearMargins off = keepClearMargins(k0, &nan, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_EQ(off.position_m, 0.0);
+  EXPECT_EQ(off.velocity_mps, 0.0);
+  EXPECT_FALSE(off.fallback);
+  EXPECT_FALSE(off.capped);
+}
+
+TEST(KeepClearMargin, ThePsdCheckIsRelativeToTheCovariancesScale) {
+  // [[1, 2], [2, 1]] x 1e-13 is indefinite (eigenvalues 3e-13, -1e-13) whatever its scale; an
+  // absolute tolerance of 1e-12 took it for PSD.
+  KeepClearUncertainty tiny;
+  tiny.tauv_covariance(0, 0) = tiny.tauv_covariance(1, 1) = 1e-13;
+  tiny.tauv_covariance(0, 1) = tiny.tauv_covariance(1, 0) = 2e-13;
+  EXPECT_TRUE(keepClearMargins(KeepClearMargin{}, &tiny, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  // The same scale PSD (eigenvalues 3e-13, 1e-13) is usable; so is a zero covariance.
+  tiny.tauv_covariance(0, 0) = tiny.tauv_covariance(1, 1) = 2e-13;
+  tiny.tauv_covariance(0, 1) = tiny.tauv_covariance(1, 0) = 1e-13;
+  EXPECT_FALSE(keepClearMargins(KeepClearMargin{}, &tiny, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  const KeepClearUncertainty zero;
+  EXPECT_FALSE(keepClearMargins(KeepClearMargin{}, &zero, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  // Asymmetry of 1e-14 on entries of 1e-12 is not rounding.
+  KeepClearUncertainty skew;
+  skew.tauv_covariance(0, 0) = skew.tauv_covariance(1, 1) = 1e-12;
+  skew.tauv_covariance(0, 1) = 1e-14;
+  EXPECT_TRUE(keepClearMargins(KeepClearMargin{}, &skew, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+}
+
+TEST(KeepClearMargin, TheCountersCountCappedAndFallbackSteps) {
+  EnvelopeCounters c;
+  EnvelopeResult r;
+  r.hull_limit_mps = 0.1;  // the keep-clear limit was evaluated
+  r.margin_capped = true;
+  r.position_margin_m = 0.30;
+  c.add(r, 0.0, false);
+  r.margin_capped = false;
+  r.margin_fallback = true;
+  c.add(r, 0.0, false);
+  EXPECT_EQ(c.margin_capped, 1u);
+  EXPECT_EQ(c.margin_fallbacks, 1u);
+  EXPECT_EQ(c.max_position_margin_m, 0.30);
 }
 
 TEST(KeepClearMargin, AnUnusableUncertaintyGivesTheFallbackNeverNaN) {

@@ -82,8 +82,10 @@
 /// k = margin.k_sigma (default 2: a one-sided Gaussian bound exceeded 2.3 % of the time). A
 /// covariance that is not finite, not symmetric or not positive semi-definite, or a sigma that
 /// is negative or not finite, gives the fallback margins max_position_m and max_velocity_mps
-/// (EnvelopeResult::margin_fallback). No uncertainty (nullptr: the truth odometry) gives zero
-/// margins. The caps keep docking possible: h' only shifts the profile, which is flat at
+/// (EnvelopeResult::margin_fallback); the tolerances of these checks are relative to P's
+/// largest entry. A k sigma beyond its cap is cut to the cap (EnvelopeResult::margin_capped).
+/// No uncertainty (nullptr: the truth odometry) and k = 0 give zero margins: k = 0 switches the
+/// margin off, the fallback included, whatever the uncertainty. The caps keep docking possible: h' only shifts the profile, which is flat at
 /// v_min for h' <= start_m, and validate() demands max_velocity_mps <= keep_clear.min_mps / 2, so
 /// at any clearance a closing speed of at least half of v_min (0.05 m/s) stays allowed.
 ///
@@ -161,11 +163,13 @@ struct KeepClearUncertainty {
 };
 
 /// The margins for one geometry: m_h [m] and m_c [m/s] as in the file comment; `fallback`
-/// when the uncertainty was unusable (then the caps). nullptr: zero margins. Exposed for tests.
+/// when the uncertainty was unusable (then the caps), `capped` when k sigma_h or k sigma_c was
+/// beyond its cap. nullptr or k = 0: zero margins. Exposed for tests.
 struct KeepClearMargins {
   double position_m = 0.0;
   double velocity_mps = 0.0;
   bool fallback = false;
+  bool capped = false;
 };
 KeepClearMargins keepClearMargins(const KeepClearMargin& p, const KeepClearUncertainty* u, const Vec3& n,
                                   const Vec3& r_p, const Vec3& w_tauv, const Vec3& r_q, const Vec3& w_ds) noexcept;
@@ -213,6 +217,7 @@ struct EnvelopeResult {
   double position_margin_m = 0.0;  ///< m_h: clearance_m less this was used
   double velocity_margin_mps = 0.0;  ///< m_c: hull_closing_mps plus this was used
   bool margin_fallback = false;      ///< the uncertainty was unusable: the fallback margins
+  bool margin_capped = false;        ///< k sigma_h or k sigma_c was cut to its cap
 };
 
 /// Running counts, for logs and the trial summary.
@@ -226,6 +231,7 @@ struct EnvelopeCounters {
   double min_clearance_m = 1e9;      ///< smallest hull clearance h seen [m] (1e9: none yet)
   double max_hull_excess_mps = 0.0;  ///< largest c' - Vh(h') seen (> 0: the limit was exceeded)
   std::uint64_t margin_fallbacks = 0;    ///< steps with the fallback margins (unusable uncertainty)
+  std::uint64_t margin_capped = 0;       ///< steps with a margin cut to its cap (not the fallback)
   double max_position_margin_m = 0.0;    ///< largest m_h used [m]
   double max_velocity_margin_mps = 0.0;  ///< largest m_c used [m/s]
 
