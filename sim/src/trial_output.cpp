@@ -122,6 +122,10 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
   env.set("hold_steps", static_cast<std::uint64_t>(r.envelope.hold_steps));
   env.set("min_clearance_m", r.envelope.min_clearance_m);
   env.set("max_hull_excess_mps", r.envelope.max_hull_excess_mps);
+  env.set("margin_fallbacks", static_cast<std::uint64_t>(r.envelope.margin_fallbacks));
+  env.set("margin_capped", static_cast<std::uint64_t>(r.envelope.margin_capped));
+  env.set("max_position_margin_m", r.envelope.max_position_margin_m);
+  env.set("max_velocity_margin_mps", r.envelope.max_velocity_margin_mps);
   j.setObject("envelope", env);
   io::JsonSummary est;
   est.set("tauv_position_rms_m", r.tauv_abs_rms_m);

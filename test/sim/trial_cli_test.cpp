@@ -238,7 +238,9 @@ TEST(TrialCli, SummaryReportsTheKeepClearCounters) {
   const CliRun r = runTrial(dir, {"--scenario", scenario.string(), "--no-plot", "--out", "o"});
   ASSERT_EQ(r.exit_code, 3) << r.err;
   const std::string summary = slurp(dir / "o" / "summary.json");
-  for (const char* key : {"\"keep_clear\": ", "\"hold_steps\": ", "\"min_clearance_m\": ", "\"max_hull_excess_mps\": "}) {
+  for (const char* key : {"\"keep_clear\": ", "\"hold_steps\": ", "\"min_clearance_m\": ", "\"max_hull_excess_mps\": ",
+                          "\"margin_fallbacks\": ", "\"margin_capped\": ", "\"max_position_margin_m\": ",
+                          "\"max_velocity_margin_mps\": "}) {
     EXPECT_NE(summary.find(key), std::string::npos) << key << " missing from\n" << summary;
   }
 }

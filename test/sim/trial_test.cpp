@@ -37,7 +37,13 @@ TEST_P(ScenarioDocks, WithTheDefaultGuidance) {
   // A track-lost hold applies the keep-clear limit alone (counted as hold_steps).
   EXPECT_EQ(r.envelope.steps - r.envelope.hold_steps, periods - r.hold_no_ds_nav_steps - r.hold_track_lost_steps);
   EXPECT_EQ(r.envelope.hold_steps, static_cast<std::uint64_t>(r.hold_track_lost_steps));
-  EXPECT_LE(r.envelope.max_hull_excess_mps, 0.05) << "the docking approach keeps the keep-clear profile";
+  // max_hull_excess_mps is c' - Vh(h'), the margins in: the estimated closing speed plus m_c
+  // over the limit at the estimated clearance less m_h (0.011-0.021 m/s in these scenarios on
+  // 2026-12-15, seed 1), so it bounds how far the limit as the DS applied it was overrun, not
+  // the true closing speed (the margin covers that, docs/guidance.md "The margin, measured").
+  // It was 0.05 when it read c_h - Vh(h); tightened with the margin.
+  EXPECT_LE(r.envelope.max_hull_excess_mps, 0.03) << "the docking approach keeps the keep-clear profile";
+  EXPECT_EQ(r.envelope.margin_fallbacks, 0u) << "the filter's covariance was always usable";
   EXPECT_TRUE(std::isfinite(r.envelope.max_correction_mps2));
   EXPECT_EQ(r.allocation_faults, 0);
 }
