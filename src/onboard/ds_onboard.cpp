@@ -121,6 +121,12 @@ Status DsOnboardParams::validate() const {
   // The layout must span all six DOF (configure()'s allocator check, named here).
   control::ThrusterAllocator<kDsThrusters> alloc;
   if (Status s = alloc.configure(thrusters); !s) return Status::invalid("thrusters: " + s.message());
+  // ... and so must the thrusters left working (the allocator's own rank check): a set that
+  // leaves a DOF without thrust would make every wrench on it unreachable, silently.
+  for (const int k : failed_thrusters) (void)alloc.setFailed(k, true);  // indices checked above
+  if (!alloc.spansAllDofs())
+    return Status::invalid("failed_thrusters: the " + std::to_string(kDsThrusters - failed_thrusters.size()) +
+                           " thrusters left working do not span all six degrees of freedom");
   if (protocol_enabled) {
     // The back-away and the hold brake lean on the keep-clear limit near the TAUV.
     if (!guidance.envelope.enabled || !guidance.envelope.keep_clear_enabled)

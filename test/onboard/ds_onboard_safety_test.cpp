@@ -4,6 +4,7 @@
 // future-stamped fix is no basis, and an attempt never outlives the module's running state.
 #include "ds_fixtures.hpp"
 
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -414,6 +415,63 @@ TEST(DsOnboardFailedThrusters, TheAllocationIsToldAndBadIndicesAreNamed) {
   auto again = std::make_unique<DsOnboard>();
   ASSERT_TRUE(again->configure(p, test::testPlane()));
   ASSERT_TRUE(again->configure(dsParams(), test::testPlane()));
+  ASSERT_TRUE(again->transition(lifecycle::Transition::kConnect, 0.0));
+  ASSERT_TRUE(again->transition(lifecycle::Transition::kStart, 0.0));
+  int used = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double t = k * kDt;
+    again->receive(dsFix(Vec3(t - 6.0, 1.0, -17.0), Vec3(1, 0, 0), t), t);
+    again->receive(WaterTrackVelocity{t, Vec3(1, 0, 0)}, t);
+    if (std::abs(again->step(t, kDt).thrust_n(2)) > 1.0) ++used;
+  }
+  EXPECT_GT(used, 10) << "thruster 2 gives thrust again";
+}
+
+/// Rank of the columns [axis; position x axis] of the working thrusters, by SVD (independent of
+/// the allocator's eigenvalue check): singular values above 1e-6 of the largest.
+int workingRank(const DsOnboardParams& p, unsigned failed_mask) {
+  Eigen::Matrix<double, 6, kDsThrusters> b = Eigen::Matrix<double, 6, kDsThrusters>::Zero();
+  for (int i = 0; i < kDsThrusters; ++i) {
+    if (failed_mask & (1u << i)) continue;
+    const DsThruster& t = p.thrusters[static_cast<std::size_t>(i)];
+    b.col(i) << t.axis, t.position.cross(t.axis);
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, kDsThrusters>> svd(b);
+  const auto& sv = svd.singularValues();
+  int r = 0;
+  for (int i = 0; i < sv.size(); ++i) r += sv(i) > 1e-6 * sv(0);
+  return r;
+}
+
+TEST(DsOnboardFailedThrusters, ASetThatLeavesADofWithoutThrustIsRejected) {
+  // Every one of the 256 subsets: accepted iff the thrusters left span six DOF (by SVD).
+  const DsOnboardParams base = dsParams();
+  int accepted = 0, rejected = 0;
+  for (unsigned mask = 0; mask < (1u << kDsThrusters); ++mask) {
+    DsOnboardParams q = base;
+    for (int i = 0; i < kDsThrusters; ++i)
+      if (mask & (1u << i)) q.failed_thrusters.push_back(i);
+    const Status st = q.validate();
+    if (workingRank(base, mask) == 6) {
+      EXPECT_TRUE(st) << "mask " << mask << ": " << st.message();
+      ++accepted;
+    } else {
+      ASSERT_FALSE(st) << "mask " << mask;
+      EXPECT_NE(st.message().find("failed_thrusters: the " + std::to_string(kDsThrusters - q.failed_thrusters.size()) +
+                                  " thrusters left working do not span all six degrees of freedom"),
+                std::string::npos)
+          << st.message();
+      ++rejected;
+    }
+  }
+  // No set of three or more leaves six independent columns of eight; every single one does.
+  EXPECT_GE(rejected, 256 - 1 - 8 - 28);
+  EXPECT_GE(accepted, 1 + 8);
+  DsOnboardParams all = base;
+  all.failed_thrusters = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_FALSE(all.validate());
+  DsOnboard d;
+  EXPECT_FALSE(d.configure(all, test::testPlane()));
 }
 
 }  // namespace
