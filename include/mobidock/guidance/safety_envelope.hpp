@@ -79,6 +79,14 @@
 /// velocities, the two vehicles taken as independent (conservative: a relative fix makes the
 /// errors correlated, and the filter already folds its DS pose sigma into a USBL fix). h' and
 /// c' replace h and c_h everywhere in the limit, so an uncertainty across n changes nothing.
+/// Neglected first-order terms (not in sigma_c): the dependence of n on the pose errors, which
+/// adds dn . v_rel to c_h (h has none: n is the distance's gradient) -- for a face contact
+/// dn = dtheta_ds x n, of size s_a |n x v_rel|; for an edge or corner dn = (I - n n')(dQ - dP)
+/// / |Q - P|, of size sigma_across |v_rel across n| / |Q - P|, which near contact (|Q - P| =
+/// h + 0.0955 m) is as large as sigma_c itself (0.021 m, 0.15 m/s across, h = 0.05 m: 0.022 m/s)
+/// -- and the DS's angular-rate error (dw_ds x r_Q; the DS fix states no rate sigma). The DS
+/// fix's position sigma is partly counted twice (the filter folds it into a USBL fix, and s_p
+/// adds it again); it dominates sigma_h near the hull (0.020 of 0.021 m).
 /// k = margin.k_sigma (default 2: a one-sided Gaussian bound exceeded 2.3 % of the time). A
 /// covariance that is not finite, not symmetric or not positive semi-definite, or a sigma that
 /// is negative or not finite, gives the fallback margins max_position_m and max_velocity_mps
