@@ -212,7 +212,7 @@ Status TauvFilter::configure(const TauvFilterParams& p, const geo::LocalTangentP
 }
 
 const TauvState& TauvFilter::state() const { return impl_->ukf.state(); }
-const Mat12& TauvFilter::covariance() const { return impl_->ukf.covariance(); }
+const Mat12& TauvFilter::covariance() const noexcept { return impl_->ukf.covariance(); }
 
 geo::KinematicState TauvFilter::estimate() const {
   const TauvState& x = impl_->ukf.state();

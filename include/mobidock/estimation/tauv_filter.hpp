@@ -218,7 +218,7 @@ class TauvFilter {
 
   double time() const { return t_; }
   const TauvState& state() const;
-  const Mat12& covariance() const;
+  const Mat12& covariance() const noexcept;
   /// The estimate as pose, twist and acceleration (w x v of the constant-turn model).
   geo::KinematicState estimate() const;
   const FilterCounters& counters() const { return counters_; }
