@@ -8,6 +8,7 @@ find_package(tinyxml2 REQUIRED)
 add_library(mobidock_sim STATIC
   src/urdf_loader.cpp
   src/body.cpp
+  src/thruster_model.cpp
   src/contact.cpp
   src/latch.cpp
   src/sensors.cpp
@@ -57,3 +58,7 @@ install(TARGETS mobidock_campaign RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_executable(mobidock_contact_report apps/contact_report_main.cpp)
 target_link_libraries(mobidock_contact_report PRIVATE mobidock_sim)
 target_compile_options(mobidock_contact_report PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
+# How well the keep-clear margin covers the estimates' errors (docs/guidance.md); a diagnostic, not installed.
+add_executable(mobidock_margin_probe apps/margin_probe_main.cpp)
+target_link_libraries(mobidock_margin_probe PRIVATE mobidock_sim)
+target_compile_options(mobidock_margin_probe PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

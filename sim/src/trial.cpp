@@ -128,6 +128,7 @@ Trial::Trial(const Scenario& scenario, const TrialOptions& options) : scenario_(
   setUpLinks();
 
   ds_ = std::make_unique<SimBody>(ds_desc_);
+  applyThrusterFailures(scenario_.ds.failed_thrusters, *ds_, dp);  // zero thrust; the DS knows (docs/vehicles.md)
   tauv_ = std::make_unique<SimBody>(tauv_desc_);
   contact_ = std::make_unique<ContactWorld>(ds_desc_, tauv_desc_);
   ltp_ = std::make_unique<geo::LocalTangentPlane>(scenario_.origin);

@@ -112,9 +112,23 @@ Status DsOnboardParams::validate() const {
     if (!(t.min_thrust_n <= 0.0)) return Status::invalid(name + ".min_thrust_n must be <= 0 N");
     if (!(t.max_thrust_n >= 0.0)) return Status::invalid(name + ".max_thrust_n must be >= 0 N");
   }
+  for (std::size_t i = 0; i < failed_thrusters.size(); ++i) {
+    const int k = failed_thrusters[i];
+    const std::string name = "failed_thrusters[" + std::to_string(i) + "] = " + std::to_string(k);
+    if (k < 0 || k >= kDsThrusters)
+      return Status::invalid(name + ": must be a thruster index in [0, " + std::to_string(kDsThrusters - 1) + "]");
+    for (std::size_t j = 0; j < i; ++j)
+      if (failed_thrusters[j] == k) return Status::invalid(name + ": given twice");
+  }
   // The layout must span all six DOF (configure()'s allocator check, named here).
   control::ThrusterAllocator<kDsThrusters> alloc;
   if (Status s = alloc.configure(thrusters); !s) return Status::invalid("thrusters: " + s.message());
+  // ... and so must the thrusters left working (the allocator's own rank check): a set that
+  // leaves a DOF without thrust would make every wrench on it unreachable, silently.
+  for (const int k : failed_thrusters) (void)alloc.setFailed(k, true);  // indices checked above
+  if (!alloc.spansAllDofs())
+    return Status::invalid("failed_thrusters: the " + std::to_string(kDsThrusters - failed_thrusters.size()) +
+                           " thrusters left working do not span all six degrees of freedom");
   if (protocol_enabled) {
     // The back-away and the hold brake lean on the keep-clear limit near the TAUV.
     if (!guidance.envelope.enabled || !guidance.envelope.keep_clear_enabled)
@@ -147,6 +161,9 @@ Status DsOnboard::configure(const DsOnboardParams& p, const geo::LocalTangentPla
   if (Status s = filter_.configure(fp, ltp); !s) return Status::invalid("filter." + s.message());
   if (Status s = guidance_.configure(p.guidance); !s) return Status::invalid("guidance." + s.message());
   if (Status s = controller_.configure(p.ds_model, p.thrusters); !s) return s;
+  for (const int k : p.failed_thrusters)  // validated: every index is in range
+    if (!controller_.setThrusterFailed(k, true))
+      return Status::invalid("failed_thrusters: index " + std::to_string(k) + " refused by the allocation");
   if (p.protocol_enabled) {
     if (Status s = machine_.configure(protocol::Party::kDs, p.protocol); !s)
       return Status::invalid("protocol." + s.message());
@@ -361,13 +378,18 @@ Status DsOnboard::plan(double t_s) {
   return Status::ok();
 }
 
+const guidance::KeepClearUncertainty* DsOnboard::uncertainty() const noexcept {
+  // The truth odometry's states are exact: no margin.
+  return params_.odometry == DsOdometry::kUkf ? &uncertainty_ : nullptr;
+}
+
 void DsOnboard::brake(const Vec3& v_water) noexcept {
   guidance::GuidanceOutput& g = out_.guidance;
   g.command.linear_acc = -v_water / kHoldBrakeTauS;
   g.command.angular_acc = -out_.ds_estimate.twist.angular / kHoldBrakeTauS;
   // The filter still predicts the TAUV: where that prediction closes on the DS the brake
   // gives way to backing off (the keep-clear limit alone; far or receding, the brake stays).
-  g.envelope = guidance_.holdKeepClear(out_.ds_estimate, out_.tauv_estimate, g.command.linear_acc);
+  g.envelope = guidance_.holdKeepClear(out_.ds_estimate, out_.tauv_estimate, g.command.linear_acc, uncertainty());
   g.command.linear_acc = g.envelope.linear_acc;
   out_.thrust_n = controller_.thrusts(out_.ds_estimate, v_water, g.command.linear_acc, g.command.angular_acc, nullptr,
                                       &out_.allocation);
@@ -394,7 +416,7 @@ void DsOnboard::backAway(const Vec3& v_water, double t_s) noexcept {
   guidance::GuidanceOutput& g = out_.guidance;
   g.command.linear_acc = a;
   g.command.angular_acc = -ds.twist.angular / kHoldBrakeTauS;
-  g.envelope = guidance_.holdKeepClear(ds, tauv, g.command.linear_acc);
+  g.envelope = guidance_.holdKeepClear(ds, tauv, g.command.linear_acc, uncertainty());
   a = g.envelope.linear_acc;
   // The separation limit (mandatory, last): the target lies astern of and above the TAUV,
   // which from ahead or below is on the far side of it. The DS never accelerates towards the
@@ -498,6 +520,11 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
     out_.ds_estimate.pose = ds_nav_.pose;
     out_.ds_estimate.twist.linear = ds_nav_.velocity;
     out_.ds_estimate.twist.angular = ds_nav_.angular_velocity;
+    // The keep-clear margin's inputs: the filter's covariance and the DS fix's stated sigmas.
+    uncertainty_.tauv_covariance = filter_.covariance();
+    uncertainty_.ds_position_sigma_m = ds_nav_.position_sigma_m;
+    uncertainty_.ds_angle_sigma_rad = ds_nav_.angle_sigma_rad;
+    uncertainty_.ds_velocity_sigma_mps = ds_nav_.velocity_sigma_mps;
   } else {
     out_.ds_estimate = truth_.ds;
     out_.tauv_estimate = truth_.tauv;
@@ -547,7 +574,7 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
   } else if (out_.hold == DsHold::kNoDsNav) {
     if (out_.activity == DsActivity::kApproach) ++counters_.hold_no_ds_nav_steps;  // no basis even for braking
   } else if (steer) {
-    out_.guidance = guidance_.step(out_.ds_estimate, out_.tauv_estimate, dt_s);
+    out_.guidance = guidance_.step(out_.ds_estimate, out_.tauv_estimate, dt_s, uncertainty());
     out_.guidance_stepped = true;
     if (out_.guidance.status != guidance::StepStatus::kOk) ++counters_.guidance_faults;
     out_.thrust_n = controller_.thrusts(out_.ds_estimate, v_water, out_.guidance.command.linear_acc,

@@ -10,7 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <vector>
 
 namespace mobidock::guidance {
 namespace {
@@ -531,6 +534,341 @@ TEST(WaylineGuidance, ResetLawsForgetsTheIntegralButKeepsTheCounters) {
   const Vec3 a_reset = used.step(ds, tauv, 0.1).command.linear_acc;
   EXPECT_EQ(a_reset, fresh.step(ds, tauv, 0.1).command.linear_acc);
   EXPECT_NE(copy_without_reset.step(ds, tauv, 0.1).command.linear_acc, a_reset);
+}
+
+// ---- The keep-clear limit's uncertainty margin (safety_envelope.hpp, "Uncertainty margin") ----
+// RisingTauv: n = +z (TAUV to DS), h = 0.5545, c_h = 0.5, Vh(h) = 0.138175, bound a_z >= 0.436825.
+// With the margins the bound is  a_z >= -(Vh(h - m_h) - (c_h + m_c)) + 0.15 (c_h + m_c).
+
+namespace margin {
+constexpr int kP = 0, kTheta = 3, kV = 6, kW = 9;  // the filter's tangent blocks
+}
+
+TEST(KeepClearMargin, APositionSigmaAlongNShrinksTheClearanceByKSigma) {
+  // sigma_z = 0.05 m, k = 2: m_h = 0.1, h' = 0.4545, Vh = 0.1 + 0.15 x 0.1545 = 0.123175, so
+  // a_z >= -(0.123175 - 0.5) + 0.075 = 0.451825: 2 x 0.05 x 0.15 = 0.015 above the bound.
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.05 * 0.05;
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
+  EXPECT_NEAR(r.position_margin_m, 0.1, 1e-15);
+  EXPECT_EQ(r.velocity_margin_mps, 0.0);
+  EXPECT_FALSE(r.margin_fallback);
+  EXPECT_NEAR(r.clearance_m, 0.5545, 1e-12);  // reported as estimated
+  EXPECT_NEAR(r.hull_limit_mps, 0.123175, 1e-12);
+  expectVecNear(r.linear_acc, Vec3(0, 0, 0.451825), 1e-12);
+}
+
+TEST(KeepClearMargin, AVelocitySigmaAlongNRaisesTheClosingSpeedByKSigma) {
+  // sigma_vz = 0.01 m/s: m_c = 0.02, c' = 0.52: a_z >= -(0.138175 - 0.52) + 0.078 = 0.459825
+  // (0.02 x (1 + 0.15) above the bound).
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  const EnvelopeResult r =
+      applySafetyEnvelope(SafetyEnvelopeParams{}, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
+  EXPECT_EQ(r.position_margin_m, 0.0);
+  EXPECT_NEAR(r.velocity_margin_mps, 0.02, 1e-15);
+  EXPECT_NEAR(r.hull_closing_mps, 0.5, 1e-12);  // the estimate's, without the margin
+  EXPECT_NEAR(r.hull_limit_mps, 0.138175, 1e-12);
+  expectVecNear(r.linear_acc, Vec3(0, 0, 0.459825), 1e-12);
+}
+
+TEST(KeepClearMargin, AnUncertaintyAcrossNChangesNothing) {
+  // Unit variances in x and y for position and velocity: nothing along n = z.
+  const RisingTauv s;
+  KeepClearUncertainty u;
+  for (const int b : {margin::kP, margin::kV})
+    for (const int i : {0, 1}) u.tauv_covariance(b + i, b + i) = 1.0;
+  u.tauv_covariance(margin::kP, margin::kP + 1) = u.tauv_covariance(margin::kP + 1, margin::kP) = 0.5;
+  const SafetyEnvelopeParams p;
+  const EnvelopeResult with = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &u);
+  const EnvelopeResult without = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false);
+  EXPECT_EQ(with.position_margin_m, 0.0);
+  EXPECT_EQ(with.velocity_margin_mps, 0.0);
+  EXPECT_EQ(with.linear_acc, without.linear_acc);
+  EXPECT_EQ(with.hull_limit_mps, without.hull_limit_mps);
+  expectVecNear(with.linear_acc, Vec3(0, 0, kRisingBound), 1e-12);
+}
+
+TEST(KeepClearMargin, LeverArmsCarryAttitudeAndRateErrors) {
+  const KeepClearMargin p;
+  KeepClearUncertainty u;
+  // TAUV nose 0.611 m ahead (r_P = 0.611 x), n = +z: a pitch error of 0.01 rad moves it
+  // 0.00611 m along n, a pitch-rate error of 0.02 rad/s 0.01222 m/s: m_h = 0.01222, m_c = 0.02444.
+  u.tauv_covariance(margin::kTheta + 1, margin::kTheta + 1) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kW + 1, margin::kW + 1) = 0.02 * 0.02;
+  KeepClearMargins m = keepClearMargins(p, &u, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 0.01222, 1e-15);
+  EXPECT_NEAR(m.velocity_mps, 0.02444, 1e-15);
+  // Yaw errors move it across n: nothing.
+  KeepClearUncertainty yaw;
+  yaw.tauv_covariance(margin::kTheta + 2, margin::kTheta + 2) = 0.01 * 0.01;
+  m = keepClearMargins(p, &yaw, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.0);
+  EXPECT_EQ(m.velocity_mps, 0.0);
+  // A TAUV point 1 m ahead, yawing at 1 rad/s, moves at 1 m/s in y; a yaw error of 0.01 rad
+  // turns that velocity by 0.01 rad: 0.01 m/s along n = x. m_c = 0.02, m_h = 0 (across).
+  m = keepClearMargins(p, &yaw, Vec3::UnitX(), Vec3(1, 0, 0), Vec3(0, 0, 1), kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.0);
+  EXPECT_NEAR(m.velocity_mps, 0.02, 1e-15);
+  // The DS fix's sigmas: position 0.03 m with a TAUV sigma of 0.04 m along n gives
+  // k sqrt(0.03^2 + 0.04^2) = 0.1; the DS attitude 0.01 rad at a DS point 0.5 m off n's line
+  // adds 0.005 m in quadrature; velocity 0.01 m/s: m_c = 0.02.
+  KeepClearUncertainty ds;
+  ds.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.04 * 0.04;
+  ds.ds_position_sigma_m = 0.03;
+  ds.ds_velocity_sigma_mps = 0.01;
+  m = keepClearMargins(p, &ds, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 0.1, 1e-14);
+  EXPECT_NEAR(m.velocity_mps, 0.02, 1e-15);
+  ds.ds_angle_sigma_rad = 0.01;
+  m = keepClearMargins(p, &ds, Vec3::UnitZ(), kZero, kZero, Vec3(0.5, 0, -0.35), kZero);
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(0.05 * 0.05 + 0.005 * 0.005), 1e-14);
+}
+
+// Exact hand cases with correlated errors and nonzero DS rate: a sign error in a Jacobian
+// changes these answers (the diagonal cases above cannot see one). Error convention (local
+// frame, left attitude error): dP = dp + dtheta x r_P, dV_P = dv + dw x r_P + w x (dtheta x r_P).
+TEST(KeepClearMargin, CaseACorrelatedHeaveAndPitchPositionMargin) {
+  // n = z, r_P = 0.611 x: n . dP = dp_z + dtheta . (r_P x n) = dp_z - 0.611 dtheta_y, so
+  // var_h = 0.03^2 + 0.611^2 0.02^2 - 2 x 0.611 x 0.5 x 0.03 x 0.02 = 6.827284e-4,
+  // m_h = 2 sqrt(var_h) = 0.0522581 (a flipped r_P x n gives 2 sqrt(1.4159284e-3) = 0.075258).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.03 * 0.03;
+  u.tauv_covariance(margin::kTheta + 1, margin::kTheta + 1) = 0.02 * 0.02;
+  u.tauv_covariance(margin::kP + 2, margin::kTheta + 1) = u.tauv_covariance(margin::kTheta + 1, margin::kP + 2) =
+      0.5 * 0.03 * 0.02;
+  const KeepClearMargins m =
+      keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), Vec3(0.611, 0, 0), kZero, kZero, kZero);
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(6.827284e-4), 1e-12);
+  EXPECT_NEAR(m.position_m, 0.0522581, 1e-7);
+  EXPECT_EQ(m.velocity_mps, 0.0);
+  EXPECT_FALSE(m.fallback);
+}
+
+TEST(KeepClearMargin, CaseBTurningTauvVelocityMargin) {
+  // n = z, r_P = 0.611 x, w_tauv = 0.2 x (rolling): n . dV_P = dv_z + dw . (r_P x n)
+  // + dtheta . (r_P x (n x w)) = dv_z - 0.611 dw_y + 0.1222 dtheta_z (n x w = 0.2 y,
+  // r_P x 0.2 y = 0.1222 z). Sigmas theta_z 0.02, v_z 0.01, w_y 0.01: diagonal alone
+  // var_c = 0.1222^2 0.02^2 + 0.01^2 + 0.611^2 0.01^2 = 1.43305236e-4, m_c = 0.0239420. That
+  // part is blind to the sign of the w x (dtheta x r_P) term, so add corr(theta_z, v_z) = 0.5:
+  // + 2 x 0.1222 x 0.5 x 0.02 x 0.01 = 2.444e-5, var_c = 1.67745236e-4, m_c = 0.0259032
+  // (flipped: 1.18865236e-4, 0.0218051).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kTheta + 2, margin::kTheta + 2) = 0.02 * 0.02;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kW + 1, margin::kW + 1) = 0.01 * 0.01;
+  const Vec3 r_p(0.611, 0, 0), w(0.2, 0, 0);
+  KeepClearMargins m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.43305236e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0239420, 1e-7);
+  EXPECT_EQ(m.position_m, 0.0);  // yaw moves the nose across n
+  u.tauv_covariance(margin::kTheta + 2, margin::kV + 2) = u.tauv_covariance(margin::kV + 2, margin::kTheta + 2) =
+      0.5 * 0.02 * 0.01;
+  m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.67745236e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0259032, 1e-7);
+  // The pitch rate's lever arm, correlated with v_z (corr 0.5): + 2 x (-0.611) x 0.5 x 0.01 x 0.01.
+  u.tauv_covariance(margin::kW + 1, margin::kV + 2) = u.tauv_covariance(margin::kV + 2, margin::kW + 1) =
+      0.5 * 0.01 * 0.01;
+  m = keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), r_p, w, kZero, kZero);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(1.67745236e-4 - 0.611e-4), 1e-12);
+}
+
+TEST(KeepClearMargin, CaseCTheDsRateAndLeverArm) {
+  // DS only (TAUV covariance zero): n = z, r_Q = (0.3, 0.4, 0), w_ds = (0, 0.5, 0.2),
+  // sigmas position 0.02 m, angle 0.05 rad, velocity 0.01 m/s.
+  // r_Q x n = (0.4, -0.3, 0), |.|^2 = 0.25: var_h = 0.02^2 + 0.05^2 x 0.25 = 1.025e-3.
+  // n x w_ds = (-0.5, 0, 0), r_Q x (n x w_ds) = (0, 0, 0.2), |.|^2 = 0.04:
+  // var_c = 0.01^2 + 0.05^2 x 0.04 = 2e-4, m_c = 2 sqrt(2e-4) = 0.0282843. ((r_Q x n) x w_ds
+  // would give |.|^2 = 0.05 and 0.03; the TAUV's w in place of the DS's gives 0.02.)
+  KeepClearUncertainty u;
+  u.ds_position_sigma_m = 0.02;
+  u.ds_angle_sigma_rad = 0.05;
+  u.ds_velocity_sigma_mps = 0.01;
+  const KeepClearMargins m =
+      keepClearMargins(KeepClearMargin{}, &u, Vec3::UnitZ(), kZero, kZero, Vec3(0.3, 0.4, 0), Vec3(0, 0.5, 0.2));
+  EXPECT_NEAR(m.position_m, 2.0 * std::sqrt(1.025e-3), 1e-12);
+  EXPECT_NEAR(m.position_m, 0.0640312, 1e-7);
+  EXPECT_NEAR(m.velocity_mps, 2.0 * std::sqrt(2e-4), 1e-12);
+  EXPECT_NEAR(m.velocity_mps, 0.0282843, 1e-7);
+}
+
+/// One descent of the DS on a still TAUV below it (n = +z, h = z - 0.4455) under a command
+/// pushing down at 0.3 m/s^2, the DS's acceleration the envelope's output; the guidance reads
+/// a DS estimate biased upwards by `bias_m` and `bias_mps` (clearance too large, closing too
+/// small). Returns the largest c_true - Vh(h_true) over the descent (h_true from 1.0 to 0.1 m),
+/// Vh by hand: 0.10 + 0.15 (h - 0.30) above 0.30 m, 0.10 below.
+double worstTrueExcess(const KeepClearUncertainty* u, double bias_m, double bias_mps) {
+  const SafetyEnvelopeParams p;
+  const double dt = 0.01;
+  double z = 1.4455, vz = 0.0, worst = -1e9;
+  for (int k = 0; k < 20000 && z - 0.4455 > 0.1; ++k) {
+    KinematicState est, tauv;
+    est.pose = poseAt(Vec3(0, 0, z + bias_m));
+    est.twist.linear = Vec3(0, 0, vz + bias_mps);
+    const EnvelopeResult r =
+        applySafetyEnvelope(p, Vec3(0, 0, -0.3), kZero, kZero, kZero, 10.0, est, tauv, false, u);
+    const double h = z - 0.4455, c = -vz;
+    worst = std::max(worst, c - (0.10 + 0.15 * std::max(0.0, h - 0.30)));
+    vz += r.linear_acc.z() * dt;
+    z += vz * dt;
+  }
+  return worst;
+}
+
+TEST(KeepClearMargin, ATwoSigmaBiasAlongNStaysUnderTheTrueLimitOnlyWithTheMargin) {
+  // sigma 0.01 m and 0.01 m/s along n (the TAUV's; the DS's would do the same), the estimate
+  // wrong by 1.9 sigma on the unsafe side in both. With k = 2 the limit holds for the truth:
+  // c_true = c_est + 0.019 <= Vh(h_est - 0.02) - 0.02 + 0.019 <= Vh(h_true) - 0.001. Without
+  // the margin the DS closes at up to Vh(h_est) + 0.019 = Vh(h_true) + 0.019 + 0.15 x 0.019
+  // (measured: -0.0011 with, +0.023 without; with k_sigma = 0 the first check fails).
+  KeepClearUncertainty u;
+  u.tauv_covariance(margin::kP + 2, margin::kP + 2) = 0.01 * 0.01;
+  u.tauv_covariance(margin::kV + 2, margin::kV + 2) = 0.01 * 0.01;
+  const double with = worstTrueExcess(&u, 0.019, 0.019);
+  EXPECT_LT(with, 0.0);
+  EXPECT_GT(with, -0.01);  // and it does come close to the limit: the descent is not just slow
+  const double without = worstTrueExcess(nullptr, 0.019, 0.019);
+  EXPECT_GT(without, 0.015);
+  EXPECT_LT(worstTrueExcess(nullptr, 0.0, 0.0), 1e-3);  // unbiased, no margin needed
+}
+
+TEST(KeepClearMargin, CapsAndNoUncertainty) {
+  const KeepClearMargin p;
+  EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
+  EXPECT_EQ(keepClearMargins(p, nullptr, Vec3::UnitZ(), kZero, kZero, kZero, kZero).velocity_mps, 0.0);
+  KeepClearUncertainty big;
+  big.tauv_covariance = 25.0 * Mat12::Identity();  // a filter just initialised: 5 m, 5 m/s
+  const KeepClearMargins m = keepClearMargins(p, &big, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_EQ(m.position_m, 0.30);
+  EXPECT_EQ(m.velocity_mps, 0.05);
+  EXPECT_FALSE(m.fallback);
+  EXPECT_TRUE(m.capped);
+  KeepClearUncertainty small;
+  small.tauv_covariance(2, 2) = 0.01 * 0.01;
+  EXPECT_FALSE(keepClearMargins(p, &small, Vec3::UnitZ(), kZero, kZero, kZero, kZero).capped);
+  KeepClearMargin k0;
+  k0.k_sigma = 0.0;  // switched off
+  EXPECT_EQ(keepClearMargins(k0, &big, Vec3::UnitZ(), kZero, kZero, kZero, kZero).position_m, 0.0);
+  // ... the fallback too: k = 0 with an unusable covariance gives zero margins, not the caps.
+  KeepClearUncertainty nan;
+  nan.tauv_covariance(2, 2) = std::nan("");
+  const KeepClearMargins off = keepClearMargins(k0, &nan, Vec3::UnitZ(), kZero, kZero, kZero, kZero);
+  EXPECT_EQ(off.position_m, 0.0);
+  EXPECT_EQ(off.velocity_mps, 0.0);
+  EXPECT_FALSE(off.fallback);
+  EXPECT_FALSE(off.capped);
+}
+
+TEST(KeepClearMargin, ThePsdCheckIsRelativeToTheCovariancesScale) {
+  // [[1, 2], [2, 1]] x 1e-13 is indefinite (eigenvalues 3e-13, -1e-13) whatever its scale; an
+  // absolute tolerance of 1e-12 took it for PSD.
+  KeepClearUncertainty tiny;
+  tiny.tauv_covariance(0, 0) = tiny.tauv_covariance(1, 1) = 1e-13;
+  tiny.tauv_covariance(0, 1) = tiny.tauv_covariance(1, 0) = 2e-13;
+  EXPECT_TRUE(keepClearMargins(KeepClearMargin{}, &tiny, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  // The same scale PSD (eigenvalues 3e-13, 1e-13) is usable; so is a zero covariance.
+  tiny.tauv_covariance(0, 0) = tiny.tauv_covariance(1, 1) = 2e-13;
+  tiny.tauv_covariance(0, 1) = tiny.tauv_covariance(1, 0) = 1e-13;
+  EXPECT_FALSE(keepClearMargins(KeepClearMargin{}, &tiny, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  const KeepClearUncertainty zero;
+  EXPECT_FALSE(keepClearMargins(KeepClearMargin{}, &zero, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+  // Asymmetry of 1e-14 on entries of 1e-12 is not rounding.
+  KeepClearUncertainty skew;
+  skew.tauv_covariance(0, 0) = skew.tauv_covariance(1, 1) = 1e-12;
+  skew.tauv_covariance(0, 1) = 1e-14;
+  EXPECT_TRUE(keepClearMargins(KeepClearMargin{}, &skew, Vec3::UnitZ(), kZero, kZero, kZero, kZero).fallback);
+}
+
+TEST(KeepClearMargin, TheCountersCountCappedAndFallbackSteps) {
+  EnvelopeCounters c;
+  EnvelopeResult r;
+  r.hull_limit_mps = 0.1;  // the keep-clear limit was evaluated
+  r.margin_capped = true;
+  r.position_margin_m = 0.30;
+  c.add(r, 0.0, false);
+  r.margin_capped = false;
+  r.margin_fallback = true;
+  c.add(r, 0.0, false);
+  EXPECT_EQ(c.margin_capped, 1u);
+  EXPECT_EQ(c.margin_fallbacks, 1u);
+  EXPECT_EQ(c.max_position_margin_m, 0.30);
+}
+
+TEST(KeepClearMargin, AnUnusableUncertaintyGivesTheFallbackNeverNaN) {
+  const RisingTauv s;
+  const SafetyEnvelopeParams p;
+  // The fallback margins (0.30 m, 0.05 m/s): h' = 0.2545 is on the flat part, Vh = 0.10,
+  // c' = 0.55 (Vh' = 0 on the flat part): a_z >= -(0.10 - 0.55) = 0.45.
+  std::vector<KeepClearUncertainty> bad(6);
+  bad[0].tauv_covariance(2, 2) = std::nan("");
+  bad[1].tauv_covariance(7, 7) = std::numeric_limits<double>::infinity();
+  bad[2].tauv_covariance(2, 2) = -1e-4;  // negative variance
+  bad[3].tauv_covariance(0, 0) = bad[3].tauv_covariance(1, 1) = 1.0;
+  bad[3].tauv_covariance(0, 1) = bad[3].tauv_covariance(1, 0) = 2.0;  // indefinite, diagonal fine
+  bad[4].tauv_covariance(0, 1) = 1.0;                                 // not symmetric
+  bad[5].ds_velocity_sigma_mps = std::nan("");
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const EnvelopeResult r = applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &bad[i]);
+    EXPECT_TRUE(r.margin_fallback) << i;
+    EXPECT_EQ(r.position_margin_m, 0.30) << i;
+    EXPECT_EQ(r.velocity_margin_mps, 0.05) << i;
+    ASSERT_TRUE(r.linear_acc.allFinite()) << i;
+    expectVecNear(r.linear_acc, Vec3(0, 0, 0.45), 1e-12);
+  }
+  // A positive semi-definite (singular) covariance is usable.
+  KeepClearUncertainty psd;
+  psd.tauv_covariance(2, 2) = 1e-4;
+  EXPECT_FALSE(applySafetyEnvelope(p, kZero, kZero, kZero, kZero, 10.0, s.ds, s.tauv, false, &psd).margin_fallback);
+}
+
+TEST(KeepClearMargin, DockingStaysAllowedWithTheFullMargins) {
+  // At the docked pose (h = 0.05) descending on the TAUV at 0.04 m/s with the largest margins:
+  // Vh(h - 0.30) = 0.10, c' = 0.09 < 0.10: inside, and a command easing the descent (bound
+  // -n . a <= 0.01) is untouched.
+  const SafetyEnvelopeParams p;
+  KinematicState ds, tauv;
+  ds.pose = poseAt(Vec3(0, 0, 0.4955));
+  ds.twist.linear = Vec3(0, 0, -0.04);
+  KeepClearUncertainty big;
+  big.tauv_covariance = Mat12::Identity();
+  const Vec3 a(0.01, 0.02, -0.005);
+  const EnvelopeResult r = applySafetyEnvelope(p, a, kZero, kZero, kZero, 0.3, ds, tauv, false, &big);
+  EXPECT_EQ(r.position_margin_m, 0.30);
+  EXPECT_EQ(r.velocity_margin_mps, 0.05);
+  EXPECT_EQ(r.status, EnvelopeStatus::kInactive);
+  EXPECT_EQ(r.linear_acc, a);
+}
+
+TEST(KeepClearMargin, ValidationAndYamlNameTheField) {
+  SafetyEnvelopeParams p;
+  p.keep_clear_margin.max_velocity_mps = 0.06;  // above keep_clear.min_mps / 2
+  Status st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_velocity_mps"), std::string::npos)
+      << st.message();
+  p = SafetyEnvelopeParams{};
+  p.keep_clear_margin.k_sigma = std::nan("");
+  st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.k_sigma"), std::string::npos) << st.message();
+  p = SafetyEnvelopeParams{};
+  p.keep_clear_margin.max_position_m = -0.1;
+  st = p.validate();
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.message().find("guidance.envelope.keep_clear_margin.max_position_m"), std::string::npos) << st.message();
+  const config::MapReader m = config::MapReader::fromString(
+      "envelope: {keep_clear_margin: {k_sigma: 3.0, max_position_m: 0.2, max_velocity_mps: 0.04}}\n", "test");
+  const GuidanceParams h = config::loadGuidanceParams(m, Vec3(0, 0, 0.6), LawType::kPid);
+  EXPECT_EQ(h.envelope.keep_clear_margin.k_sigma, 3.0);
+  EXPECT_EQ(h.envelope.keep_clear_margin.max_position_m, 0.2);
+  EXPECT_EQ(h.envelope.keep_clear_margin.max_velocity_mps, 0.04);
+  const GuidanceParams f =
+      config::loadGuidanceFile(std::string(MOBIDOCK_CONFIG_DIR) + "/guidance.yaml", Vec3(0, 0, 0.6), LawType::kPid);
+  EXPECT_EQ(f.envelope.keep_clear_margin.k_sigma, 2.0);
 }
 
 }  // namespace

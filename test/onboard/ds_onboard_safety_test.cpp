@@ -4,11 +4,14 @@
 // future-stamped fix is no basis, and an attempt never outlives the module's running state.
 #include "ds_fixtures.hpp"
 
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace mobidock::onboard {
 namespace {
@@ -313,6 +316,163 @@ TEST(DsOnboardActivity, EachLaterProtocolStateCommandsAsDocumented) {
           << "the brake (keep-clear idle at the clearance): " << d.guidance.command.linear_acc.transpose();
     }
   }
+}
+
+}  // namespace
+}  // namespace mobidock::onboard
+
+namespace mobidock::onboard {
+namespace {
+
+// The keep-clear limit's margin (guidance/safety_envelope.hpp): under ukf odometry from the
+// filter's covariance and the DS fix's sigmas, under truth odometry none. Just after
+// configure() the filter holds its initial covariance (5 m, 0.2 m/s): both margins at their
+// caps, 0.30 m and 0.05 m/s; a DS fix stating a NaN sigma gives the fallback (the same caps),
+// never a NaN thrust.
+TEST(DsOnboardKeepClearMargin, FromTheFilterUnderUkfNoneUnderTruth) {
+  const Vec3 p_ds(-1.0, 0.5, -19.0), p_tauv(0, 0, -20);
+  {
+    auto ds = runningDs(dsParams());
+    ASSERT_TRUE(ds);
+    ds->receive(dsFix(p_ds, Vec3(1, 0, 0), 0.0), 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.30);
+    EXPECT_EQ(o.guidance.envelope.velocity_margin_mps, 0.05);
+    EXPECT_FALSE(o.guidance.envelope.margin_fallback);
+    EXPECT_EQ(ds->envelopeCounters().max_position_margin_m, 0.30);
+  }
+  {
+    auto ds = runningDs(dsParams());
+    ASSERT_TRUE(ds);
+    estimation::Measurement f = dsFix(p_ds, Vec3(1, 0, 0), 0.0);
+    f.velocity_sigma_mps = std::nan("");
+    ds->receive(f, 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_TRUE(o.guidance.envelope.margin_fallback);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.30);
+    EXPECT_TRUE(o.thrust_n.allFinite());
+    EXPECT_EQ(o.status, DsStepStatus::kOk);
+    EXPECT_EQ(ds->envelopeCounters().margin_fallbacks, 1u);
+  }
+  {
+    auto ds = runningDs(dsParams(DsOdometry::kTruth, false));
+    ASSERT_TRUE(ds);
+    geo::KinematicState dss, tauv;
+    dss.pose.position = p_ds;
+    tauv.pose.position = p_tauv;
+    dss.twist.linear = tauv.twist.linear = Vec3(1, 0, 0);
+    ds->receive(PerfectNavigation{0.0, dss, tauv}, 0.0);
+    const DsOutputs& o = ds->step(0.0, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    EXPECT_EQ(o.guidance.envelope.position_margin_m, 0.0);
+    EXPECT_EQ(o.guidance.envelope.velocity_margin_mps, 0.0);
+    EXPECT_GT(o.guidance.envelope.hull_limit_mps, 0.0);  // the keep-clear limit was evaluated
+  }
+}
+
+}  // namespace
+}  // namespace mobidock::onboard
+
+namespace mobidock::onboard {
+namespace {
+
+// DsOnboardParams::failed_thrusters reaches the allocation: the failed thruster gets exactly
+// zero whatever the guidance asks, the others carry the wrench; bad indices are named.
+TEST(DsOnboardFailedThrusters, TheAllocationIsToldAndBadIndicesAreNamed) {
+  DsOnboardParams p = dsParams();
+  p.failed_thrusters = {2};
+  auto ds = runningDs(p);
+  ASSERT_TRUE(ds);
+  auto healthy = runningDs(dsParams());
+  ASSERT_TRUE(healthy);
+  int moved = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double t = k * kDt;
+    for (DsOnboard* d : {ds.get(), healthy.get()}) {
+      d->receive(dsFix(Vec3(t - 6.0, 1.0, -17.0), Vec3(1, 0, 0), t), t);
+      d->receive(WaterTrackVelocity{t, Vec3(1, 0, 0)}, t);
+    }
+    const DsOutputs& o = ds->step(t, kDt);
+    const DsOutputs& h = healthy->step(t, kDt);
+    ASSERT_TRUE(o.guidance_stepped);
+    ASSERT_EQ(o.thrust_n(2), 0.0) << "k = " << k;
+    if (std::abs(h.thrust_n(2)) > 1.0) ++moved;  // the healthy DS does use thruster 2
+  }
+  EXPECT_GT(moved, 10);
+  for (const auto& [bad, what] : {std::pair<std::vector<int>, const char*>{{8}, "failed_thrusters[0] = 8"},
+                                  {{-1}, "failed_thrusters[0] = -1"},
+                                  {{1, 1}, "failed_thrusters[1] = 1: given twice"}}) {
+    DsOnboardParams q = dsParams();
+    q.failed_thrusters = bad;
+    const Status st = q.validate();
+    ASSERT_FALSE(st) << what;
+    EXPECT_NE(st.message().find(what), std::string::npos) << st.message();
+    DsOnboard d;
+    EXPECT_FALSE(d.configure(q, test::testPlane()));
+  }
+  // configure() again without the failure: the thruster works again.
+  auto again = std::make_unique<DsOnboard>();
+  ASSERT_TRUE(again->configure(p, test::testPlane()));
+  ASSERT_TRUE(again->configure(dsParams(), test::testPlane()));
+  ASSERT_TRUE(again->transition(lifecycle::Transition::kConnect, 0.0));
+  ASSERT_TRUE(again->transition(lifecycle::Transition::kStart, 0.0));
+  int used = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double t = k * kDt;
+    again->receive(dsFix(Vec3(t - 6.0, 1.0, -17.0), Vec3(1, 0, 0), t), t);
+    again->receive(WaterTrackVelocity{t, Vec3(1, 0, 0)}, t);
+    if (std::abs(again->step(t, kDt).thrust_n(2)) > 1.0) ++used;
+  }
+  EXPECT_GT(used, 10) << "thruster 2 gives thrust again";
+}
+
+/// Rank of the columns [axis; position x axis] of the working thrusters, by SVD (independent of
+/// the allocator's eigenvalue check): singular values above 1e-6 of the largest.
+int workingRank(const DsOnboardParams& p, unsigned failed_mask) {
+  Eigen::Matrix<double, 6, kDsThrusters> b = Eigen::Matrix<double, 6, kDsThrusters>::Zero();
+  for (int i = 0; i < kDsThrusters; ++i) {
+    if (failed_mask & (1u << i)) continue;
+    const DsThruster& t = p.thrusters[static_cast<std::size_t>(i)];
+    b.col(i) << t.axis, t.position.cross(t.axis);
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, kDsThrusters>> svd(b);
+  const auto& sv = svd.singularValues();
+  int r = 0;
+  for (int i = 0; i < sv.size(); ++i) r += sv(i) > 1e-6 * sv(0);
+  return r;
+}
+
+TEST(DsOnboardFailedThrusters, ASetThatLeavesADofWithoutThrustIsRejected) {
+  // Every one of the 256 subsets: accepted iff the thrusters left span six DOF (by SVD).
+  const DsOnboardParams base = dsParams();
+  int accepted = 0, rejected = 0;
+  for (unsigned mask = 0; mask < (1u << kDsThrusters); ++mask) {
+    DsOnboardParams q = base;
+    for (int i = 0; i < kDsThrusters; ++i)
+      if (mask & (1u << i)) q.failed_thrusters.push_back(i);
+    const Status st = q.validate();
+    if (workingRank(base, mask) == 6) {
+      EXPECT_TRUE(st) << "mask " << mask << ": " << st.message();
+      ++accepted;
+    } else {
+      ASSERT_FALSE(st) << "mask " << mask;
+      EXPECT_NE(st.message().find("failed_thrusters: the " + std::to_string(kDsThrusters - q.failed_thrusters.size()) +
+                                  " thrusters left working do not span all six degrees of freedom"),
+                std::string::npos)
+          << st.message();
+      ++rejected;
+    }
+  }
+  // No set of three or more leaves six independent columns of eight; every single one does.
+  EXPECT_GE(rejected, 256 - 1 - 8 - 28);
+  EXPECT_GE(accepted, 1 + 8);
+  DsOnboardParams all = base;
+  all.failed_thrusters = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_FALSE(all.validate());
+  DsOnboard d;
+  EXPECT_FALSE(d.configure(all, test::testPlane()));
 }
 
 }  // namespace

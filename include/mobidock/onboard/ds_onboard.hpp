@@ -25,9 +25,14 @@
 ///     kDisengaging or kReleasing -> back away (DisengageParams) and report the clearance;
 ///     `running` in any other protocol state, or `paused` -> hold station (brake to rest in
 ///     the water); every other lifecycle state -> zero thrust;
-///  5. DsController: wrench and thruster allocation; a non-finite thrust becomes zero thrust
+///  5. DsController: wrench and thruster allocation (around the failed thrusters of
+///     DsOnboardParams::failed_thrusters); a non-finite thrust becomes zero thrust
 ///     and DsStepStatus::kNonFiniteThrust (defence in depth: the allocator already returns
 ///     finite thrusts for every input).
+///
+/// Under ukf odometry the keep-clear limit allows for the estimates' uncertainty: the filter's
+/// covariance and the DS fix's stated sigmas (guidance/safety_envelope.hpp, "Uncertainty
+/// margin"); under truth odometry the margin is zero.
 ///
 /// The brake, a = -v_water / kHoldBrakeTauS, w_dot = -w / kHoldBrakeTauS, passes the safety
 /// envelope's keep-clear limit against the filter's TAUV prediction
@@ -148,6 +153,12 @@ struct DsOnboardParams {
   guidance::GuidanceParams guidance;                 ///< waylines, laws, metric, envelope (with the hulls)
   control::RigidBodyParams ds_model;                 ///< the DS's rigid-body model (inverse dynamics)
   std::array<DsThruster, kDsThrusters> thrusters{};  ///< body frame, from the CG
+  /// Indices into `thrusters` (0-based) of thrusters that have failed, as the DS's fault
+  /// detection reports them: the allocation gives each exactly zero and spreads the wrench over
+  /// the others (control::ThrusterAllocator::setFailed). Each in [0, kDsThrusters), none twice.
+  /// A set whose remaining thrusters no longer span six DOF is accepted; wrenches outside
+  /// their span come back kSaturated.
+  std::vector<int> failed_thrusters;
   double ds_nav_rate_hz = 10.0;                      ///< [Hz] rate of the DS's own navigation fixes, (0, 1000]
   /// [periods] a water track is used up to this many control periods after the step it
   /// arrived before, then (a DVL dropout) the DS's navigation ground velocity, [1, 1000]
@@ -298,6 +309,8 @@ class DsOnboard {
   bool flying() const noexcept;         // running or paused
   bool attemptActive() const noexcept;  // the machine in an attempt the DS would fly
   bool approachAllowed() const noexcept;
+  // The keep-clear margin's uncertainty (ukf odometry), nullptr under truth odometry.
+  const guidance::KeepClearUncertainty* uncertainty() const noexcept;
   void brake(const Vec3& v_water) noexcept;
   void backAway(const Vec3& v_water, double t_s) noexcept;
 
@@ -310,6 +323,7 @@ class DsOnboard {
   protocol::Machine machine_;
   const geo::LocalTangentPlane* ltp_ = nullptr;  // for the WGS-84 copy of a negotiated path
 
+  guidance::KeepClearUncertainty uncertainty_;  // this step's, for the keep-clear margin
   estimation::Measurement ds_nav_;  // latest own navigation fix
   bool have_ds_nav_ = false;
   double ds_nav_arrival_s_ = 0.0;
