@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (a == "--bound" && i + 1 < argc) {
-      if (!setBound(runs.back(), argv[++i])) {
-        std::cerr << "mobidock_promela: --bound wants NAME=INTEGER with NAME one of " << boundNames() << '\n';
+      std::string bound_error;
+      if (!setBound(runs.back(), argv[++i], bound_error)) {
+        std::cerr << "mobidock_promela: " << bound_error << '\n';
         return 2;
       }
       continue;

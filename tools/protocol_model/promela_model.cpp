@@ -167,11 +167,12 @@ class Writer {
 
   /// The per-configuration values the model reads, as (macro, Promela value).
   std::vector<std::pair<std::string, std::string>> runValues(const ModelBounds& b) const {
-    const auto judged = judgedMessages(rows_);
-    const int n = static_cast<int>(judged.size());
+    // check() has made sure that the names are judged message types.
     std::string deny = "255", ask = "255";
-    if (b.sv_rule >= 2 && b.sv_rule <= 1 + n) deny = mName(judged[static_cast<std::size_t>(b.sv_rule - 2)]);
-    if (b.sv_rule >= 2 + n && b.sv_rule <= 1 + 2 * n) ask = mName(judged[static_cast<std::size_t>(b.sv_rule - 2 - n)]);
+    for (MsgType t : judgedMessages(rows_)) {
+      if (b.sv_deny == protocol::toString(t)) deny = mName(t);
+      if (b.sv_ask == protocol::toString(t)) ask = mName(t);
+    }
     const auto v = [](int x) { return std::to_string(x); };
     return {{"MAX_LOSS", v(b.max_loss)},         {"MAX_DUP", v(b.max_dup)},
             {"MAX_REORDER", v(b.max_reorder)},   {"MAX_RETRIES", v(b.max_retries)},
@@ -187,6 +188,31 @@ class Writer {
 
   /// What the model's translation needs of the table beyond its own structural rules.
   bool check(std::string& error) const {
+    const auto judged = judgedMessages(rows_);
+    std::string judged_names;
+    for (MsgType t : judged) judged_names += (judged_names.empty() ? "" : ", ") + std::string(protocol::toString(t));
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      const ModelBounds& b = runs_[k];
+      const std::string where = "configuration " + std::to_string(k + 1) + ": ";
+      for (const std::string* name : {&b.sv_deny, &b.sv_ask}) {
+        if (name->empty()) continue;
+        const char* field = name == &b.sv_deny ? "sv_deny" : "sv_ask";
+        bool known = false;
+        for (MsgType t : judged) known = known || *name == protocol::toString(t);
+        if (!known) {
+          error = where + field + "=" + *name + " is not a message type the SV judges (" + judged_names + ")";
+          return false;
+        }
+        if (b.sv_rule != 1) {
+          error = where + field + " needs sv_rule=1 (fixed verdicts), not sv_rule=" + std::to_string(b.sv_rule);
+          return false;
+        }
+      }
+      if (!b.sv_deny.empty() && b.sv_deny == b.sv_ask) {
+        error = where + "sv_deny and sv_ask name the same message type " + b.sv_deny;
+        return false;
+      }
+    }
     for (std::size_t i = 0; i < rows_.size(); ++i) {
       const Transition& r = rows_[i];
       const bool decide = r.effect == Effect::kDecideHeldApprove || r.effect == Effect::kDecideHeldDeny ||
@@ -255,9 +281,13 @@ class Writer {
     }
     o_ << "#define CAP " << cap << "\n#define MAXLOG " << log << "\n";
     const auto judged = judgedMessages(rows_);
-    o_ << "/* sv_rule: 0 free verdicts, 1 approve all, 1+k deny / 1+" << judged.size() << "+k ask about the k-th of:";
+    o_ << "/* sv_rule: 0 free verdicts, 1 approve all but sv_deny (denied) and sv_ask (the operator asked), each one of:";
     for (MsgType t : judged) o_ << " " << protocol::toString(t);
     o_ << " */\n";
+    for (std::size_t k = 0; k < runs_.size(); ++k)
+      o_ << "/* configuration " << k + 1 << ": sv_rule " << runs_[k].sv_rule << ", sv_deny "
+         << (runs_[k].sv_deny.empty() ? "none" : runs_[k].sv_deny) << ", sv_ask "
+         << (runs_[k].sv_ask.empty() ? "none" : runs_[k].sv_ask) << " */\n";
     if (runs_.size() == 1) {
       for (const auto& kv : runValues(b_)) o_ << "#define " << kv.first << " " << kv.second << "\n";
     } else {
@@ -765,26 +795,46 @@ std::vector<MsgType> judgedMessages(const std::vector<Transition>& rows) {
   return out;
 }
 
-bool setBound(ModelBounds& b, const std::string& assignment) {
+bool setBound(ModelBounds& b, const std::string& assignment, std::string& error) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos) return false;
+  if (eq == std::string::npos) {
+    error = "--bound wants NAME=VALUE, not '" + assignment + "'";
+    return false;
+  }
   const std::string name = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  if (value.empty() || value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos) return false;
+  if (name == "sv_deny" || name == "sv_ask") {
+    // A name, so that a new judged message type cannot silently retarget a configuration.
+    if (value.empty() || value.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) {
+      error = name + " wants a message type's name (lower case, e.g. trajectory_ack), not '" + value + "'";
+      return false;
+    }
+    (name == "sv_deny" ? b.sv_deny : b.sv_ask) = value;
+    return true;
+  }
+  if (value.empty() || value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(value) > 100) {
+    error = name + " wants an integer 0..100, not '" + value + "'";
+    return false;
+  }
   const int v = std::stoi(value);
-  if (v > 100) return false;
+  if (name == "sv_rule" && v > 1) {
+    error = "sv_rule is 0 (free verdicts) or 1 (fixed: sv_deny and sv_ask name the exceptions), not " + value;
+    return false;
+  }
   for (const auto& f : boundFields())
     if (name == f.first) {
       b.*(f.second) = v;
       return true;
     }
+  error = "unknown bound '" + name + "'; one of " + boundNames();
   return false;
 }
 
 std::string boundNames() {
   std::string out;
   for (const auto& f : boundFields()) out += (out.empty() ? "" : ", ") + std::string(f.first);
-  return out;
+  return out + ", sv_deny, sv_ask";
 }
 
 const std::vector<Property>& properties() {

@@ -28,21 +28,24 @@ struct ModelBounds {
   int max_link_lost = 1;  ///< link-lost events (kLinkLost), any party, any state
   int max_operator = 2;   ///< operator commands at the SV (kOp*)
   int max_late = 1;       ///< timeouts that fire while a message is still in flight (a late reply)
-  int sv_rule = 0;        ///< SV verdicts: 0 free choice per message, 1 approve all, 1+k deny the k-th
-                          ///< judged message type, 1+n+k ask the operator about it (n judged types)
+  int sv_rule = 0;        ///< SV verdicts: 0 free choice per message, 1 fixed: approve every judged
+                          ///< message but sv_deny (denied) and sv_ask (the operator is asked)
   int policy = 3;         ///< failure policy: 0 report, 1 restart, 2 loiter, 3 free choice
   int link_lost_state = 2;   ///< link-lost safe state: 0 loiter, 1 await operator, 2 free choice
   int channel_capacity = 6;  ///< messages one channel holds; a send to a full one is a loss (budget)
   int max_log = 12;          ///< sequenced messages one party sends in a run (more: assertion failure)
+  std::string sv_deny;       ///< with sv_rule 1: the judged message type the SV denies (its name; empty: none)
+  std::string sv_ask;        ///< with sv_rule 1: the judged message type the SV asks the operator about
 };
 
 /// The message types the SV judges with its policy (rows guarded by kPolicy*), in MsgType
-/// order: sv_rule 1+k and 1+n+k name the k-th (1-based).
+/// order: the names sv_deny and sv_ask may take.
 std::vector<protocol::MsgType> judgedMessages(const std::vector<Transition>& rows);
 
-/// Sets one bound from "name=value" (names as the fields); false for an unknown name or a
-/// value outside 0..100.
-bool setBound(ModelBounds& b, const std::string& assignment);
+/// Sets one bound from "name=value" (names as the fields): an integer 0..100 (sv_rule 0..1), or
+/// for sv_deny and sv_ask a message type's name (writeModel checks that the SV judges it).
+/// False, with `error` naming what is wrong, otherwise.
+bool setBound(ModelBounds& b, const std::string& assignment, std::string& error);
 std::string boundNames();
 
 /// One property check: its name (the ltl block's, or "no_deadlock") and how pan runs it:

@@ -39,16 +39,16 @@ endif()
 set(base_bounds --bound max_loss=0 --bound max_dup=0 --bound max_reorder=0 --bound max_cancels=0
   --bound max_retries=1 --bound max_restarts=0 --bound max_starts=1 --bound max_operator=0 --bound max_link_lost=0
   --bound max_late=0 --bound sv_rule=1 --bound policy=0 --bound link_lost_state=0)
-# name|bounds added to the base (sv_rule: 1+k denies, 6+k asks about the k-th of docking_request,
-# modalities, accept, trajectory, trajectory_ack; the generated model's header names them).
+# name|bounds added to the base (sv_deny / sv_ask: the judged message type the SV denies or asks
+# the operator about, by name; a name the SV does not judge is an error of the generator).
 set(configurations
   "loss|--bound max_loss=1"
   "late|--bound max_late=1"
   "linklost|--bound max_link_lost=1"
   "dup_reorder|--bound max_dup=1 --bound max_reorder=1"
   "cancel|--bound max_cancels=1"
-  "ask_operator_restart|--bound sv_rule=7 --bound max_operator=2 --bound policy=1 --bound max_restarts=1 --bound link_lost_state=1"
-  "deny_loiter|--bound sv_rule=6 --bound policy=2")
+  "ask_operator_restart|--bound sv_ask=docking_request --bound max_operator=2 --bound policy=1 --bound max_restarts=1 --bound link_lost_state=1"
+  "deny_loiter|--bound sv_deny=trajectory_ack --bound policy=2")
 if(CONFIGS)
   set(configurations ${CONFIGS})
 endif()
