@@ -4,14 +4,18 @@
 #   MODE=verify   the model in each configuration below: every check must end with "errors: 0"
 #                 over a complete search (no "max search depth too small", no "Search not completed").
 #   MODE=defects  for each defect the generator can plant, the model with that defect in the same
-#                 configurations: the check named for it must report at least one error that is not
-#                 a bound of the model (full channel, outgrown send log), so the checks can fail.
+#                 configurations: the check named for it must report an error of
+#                 its own (an ltl safety claim: that claim's assertion, found by replaying the trail;
+#                 liveness: an acceptance cycle; no_deadlock: an invalid end state or the assertion
+#                 that a stopped party rests), never a bound of the model (full channel, outgrown
+#                 send log); every property must be named by at least one defect.
 #   MODE=parse    the model, clean and with each defect, is valid Promela (spin -a only).
-# Each configuration is small enough to search exhaustively; together they cover every kind of
-# environment event (docs/protocol_model.md lists them with their figures).
+# Each configuration is searched completely under the model's abstractions (docs/protocol_model.md
+# lists them, what they hide, the row coverage and the figures). pan's exit status must be 0.
 # Inputs: GENERATOR, SPIN, CC (paths; empty or *-NOTFOUND fails with a message), WORK_DIR, MODE,
 # DEPTH (pan's -m). Prints one line per check (states stored, depth, memory, time) and writes
 # them to WORK_DIR/results.txt.
+cmake_minimum_required(VERSION 3.16)  # the project's; sets the policies of this script
 # Configured before the tool was installed: look again, so installing it is enough.
 if(NOT SPIN OR SPIN MATCHES "NOTFOUND$")
   find_program(SPIN spin)
@@ -104,12 +108,17 @@ function(run_check dir name kind errors_out)
   else()
     message(FATAL_ERROR "unknown check kind '${kind}' for ${name}")
   endif()
-  execute_process(COMMAND ${cmd} WORKING_DIRECTORY "${dir}" OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${cmd} WORKING_DIRECTORY "${dir}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   file(WRITE "${dir}/${name}.out" "${out}${err}")
   string(REGEX MATCH "errors: ([0-9]+)" m "${out}")
   set(errors -1)
   if(m)
     set(errors ${CMAKE_MATCH_1})
+  endif()
+  # pan exits 0 whether or not it finds errors; anything else (a crash, a signal, an abort)
+  # is a broken search whatever its last words were.
+  if(NOT rc STREQUAL "0")
+    message(FATAL_ERROR "${cmd} in ${dir} exited with '${rc}' (output in ${dir}/${name}.out):\n${err}")
   endif()
   # A violation of the model's own bounds (a full channel, an outgrown send log) is not a
   # verdict on the protocol: count it as an incomplete search, never as the property failing.
@@ -139,6 +148,87 @@ endfunction()
 generate(properties --list-properties)
 string(REGEX REPLACE "\n$" "" properties "${properties}")
 string(REPLACE "\n" ";" properties "${properties}")
+if(NOT properties)
+  message(FATAL_ERROR "${GENERATOR} --list-properties listed no property: nothing would be checked")
+endif()
+
+# The numbers (from 1) of the lines of file containing the literal marker, in out_var. (The text
+# is Promela: its semicolons and brackets would break a CMake list of lines.)
+function(marker_lines file marker out_var)
+  file(READ "${file}" text)
+  string(LENGTH "${marker}" len)
+  set(found "")
+  set(line 1)
+  while(TRUE)
+    string(FIND "${text}" "${marker}" pos)
+    if(pos EQUAL -1)
+      break()
+    endif()
+    string(SUBSTRING "${text}" 0 ${pos} before)
+    string(REGEX MATCHALL "\n" newlines "${before}")
+    list(LENGTH newlines n)
+    math(EXPR line "${line} + ${n}")
+    list(APPEND found ${line})
+    math(EXPR pos "${pos} + ${len}")
+    string(SUBSTRING "${text}" ${pos} -1 text)
+  endwhile()
+  set(${out_var} ${found} PARENT_SCOPE)
+endfunction()
+
+# After a check of `name` (kind) in dir reported errors: sets ok_out to TRUE when the error is
+# the property's own, else FALSE and why_out to what pan reported instead.
+function(error_is_own dir name kind ok_out why_out)
+  file(READ "${dir}/${name}.out" out)
+  set(ok FALSE)
+  string(REGEX MATCH "pan:1: [^\n]*" why "${out}")
+  if(kind STREQUAL "ltl_liveness")
+    if(out MATCHES "acceptance cycle" AND NOT out MATCHES "assertion violated")
+      set(ok TRUE)
+    endif()
+  else()
+    if(kind STREQUAL "safety" AND out MATCHES "invalid end state \\(at depth")
+      set(ok TRUE)
+    elseif(out MATCHES "assertion violated")
+      # Which assertion: spin names its file and line when it replays the trail.
+      execute_process(COMMAND "${SPIN}" -t model.pml WORKING_DIRECTORY "${dir}" RESULT_VARIABLE rc
+        OUTPUT_VARIABLE replay ERROR_VARIABLE rerr)
+      file(WRITE "${dir}/${name}.replay" "${replay}${rerr}")
+      string(REGEX MATCH "spin: ([^:, \n]+):([0-9]+), Error: assertion violated" m "${replay}")
+      set(file "${CMAKE_MATCH_1}")
+      set(line "${CMAKE_MATCH_2}")
+      if(NOT m)
+        set(why "${why}; the replay (${dir}/${name}.replay) names no failed assertion")
+      elseif(kind STREQUAL "ltl_safety" AND file STREQUAL "_spin_nvr.tmp")
+        # The claim's block: from its "never NAME {" line to the next claim's.
+        marker_lines("${dir}/_spin_nvr.tmp" "never ${name} {" first)
+        marker_lines("${dir}/_spin_nvr.tmp" "never " starts)
+        set(next 1000000000)
+        foreach(l IN LISTS starts)
+          if(first AND l GREATER first AND l LESS next)
+            set(next ${l})
+          endif()
+        endforeach()
+        if(first AND NOT line LESS first AND line LESS next)
+          set(ok TRUE)
+        else()
+          set(why "${why}; the failed assertion, _spin_nvr.tmp:${line}, is not in claim ${name} (from line '${first}')")
+        endif()
+      elseif(kind STREQUAL "safety" AND file STREQUAL "model.pml")
+        marker_lines("${dir}/model.pml" "stopped only where it may rest" rest_lines)
+        list(FIND rest_lines "${line}" at)
+        if(NOT at EQUAL -1)
+          set(ok TRUE)
+        else()
+          set(why "${why}; the failed assertion is model.pml:${line}, not the rest assertion (lines ${rest_lines})")
+        endif()
+      else()
+        set(why "${why}; the failed assertion is ${file}:${line}, not the property's")
+      endif()
+    endif()
+  endif()
+  set(${ok_out} ${ok} PARENT_SCOPE)
+  set(${why_out} "${why}" PARENT_SCOPE)
+endfunction()
 
 # One model whose init picks one of the configurations: one verifier build, and each search
 # covers the union of the configurations' state spaces (each one exhaustively).
@@ -182,6 +272,22 @@ elseif(MODE STREQUAL "defects")
   if(NOT defects)
     message(FATAL_ERROR "${GENERATOR} --list-defects listed no defect")
   endif()
+  # Every property must be shown able to fail: at least one defect names it.
+  foreach(p IN LISTS properties)
+    string(REPLACE " " ";" p "${p}")
+    list(GET p 0 pname)
+    set(named FALSE)
+    foreach(d IN LISTS defects)
+      string(REPLACE " " ";" d "${d}")
+      list(GET d 1 dprop)
+      if(dprop STREQUAL pname)
+        set(named TRUE)
+      endif()
+    endforeach()
+    if(NOT named)
+      message(FATAL_ERROR "property ${pname} is named by no defect of --list-defects: nothing shows that its check can fail")
+    endif()
+  endforeach()
   set(missed "")
   foreach(d IN LISTS defects)
     string(REPLACE " " ";" d "${d}")
@@ -208,6 +314,11 @@ elseif(MODE STREQUAL "defects")
     run_check("${WORK_DIR}/${defect}" ${property} ${kind} errors)
     if(NOT errors GREATER 0)
       list(APPEND missed "${defect} (${property}: errors ${errors})")
+    else()
+      error_is_own("${WORK_DIR}/${defect}" ${property} ${kind} own why)
+      if(NOT own)
+        list(APPEND missed "${defect} (${property} reported an error not its own: ${why})")
+      endif()
     endif()
   endforeach()
   if(missed)
