@@ -3,8 +3,8 @@
 # (mobidock_promela), compile spin's verifier for it and run every property check.
 #   MODE=verify   the model in each configuration below: every check must end with "errors: 0"
 #                 over a complete search (no "max search depth too small", no "Search not completed").
-#   MODE=defects  for each defect the generator can plant, the model with that defect in the same
-#                 configurations: the check named for it must report an error of
+#   MODE=defects  for each defect the generator can plant, the model with that defect in the one
+#                 configuration below that shows it: the check named for it must report an error of
 #                 its own (an ltl safety claim: that claim's assertion, found by replaying the trail;
 #                 liveness: an acceptance cycle; no_deadlock: an invalid end state or the assertion
 #                 that a stopped party rests), never a bound of the model (full channel, outgrown
@@ -56,6 +56,15 @@ set(configurations
 if(CONFIGS)
   set(configurations ${CONFIGS})
 endif()
+# defect|the configuration above whose search shows it (the one its trail took in the union of
+# all of them): each defect costs one pan build and one search of that configuration only.
+set(defect_configurations
+  "approach_without_sv_approval|loss"
+  "cancel_skips_disengage|cancel"
+  "docked_without_approach|loss"
+  "endless_request|ask_operator_restart"
+  "no_retry_limit|linklost"
+  "release_outcome_mismatch|loss")
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
 
@@ -151,6 +160,22 @@ string(REPLACE "\n" ";" properties "${properties}")
 if(NOT properties)
   message(FATAL_ERROR "${GENERATOR} --list-properties listed no property: nothing would be checked")
 endif()
+
+# The bounds of the named configuration (base + its own) in out_var.
+function(configuration_bounds cname out_var)
+  foreach(c IN LISTS configurations)
+    string(FIND "${c}" "|" bar)
+    string(SUBSTRING "${c}" 0 ${bar} n)
+    if(n STREQUAL cname)
+      math(EXPR bar "${bar} + 1")
+      string(SUBSTRING "${c}" ${bar} -1 cbounds)
+      separate_arguments(cbounds)
+      set(${out_var} ${base_bounds} ${cbounds} PARENT_SCOPE)
+      return()
+    endif()
+  endforeach()
+  message(FATAL_ERROR "no configuration named '${cname}' in the list being searched")
+endfunction()
 
 # The numbers (from 1) of the lines of file containing the literal marker, in out_var. (The text
 # is Promela: its semicolons and brackets would break a CMake list of lines.)
@@ -304,13 +329,26 @@ elseif(MODE STREQUAL "defects")
     if(NOT kind)
       message(FATAL_ERROR "defect ${defect} names property ${property}, which --list-properties does not list")
     endif()
-    generate(model ${args} --defect ${defect})
+    set(cname "")
+    foreach(dc IN LISTS defect_configurations)
+      string(REPLACE "|" ";" dc "${dc}")
+      list(GET dc 0 dn)
+      if(dn STREQUAL defect)
+        list(GET dc 1 cname)
+      endif()
+    endforeach()
+    if(NOT cname)
+      message(FATAL_ERROR "defect ${defect} has no entry in defect_configurations (run_spin.cmake): name the configuration that shows it")
+    endif()
+    configuration_bounds(${cname} dbounds)
+    generate(model ${dbounds} --defect ${defect})
     set(variants ltl)
     if(kind STREQUAL "safety")
       set(variants safety)
     endif()
     build_verifiers("${WORK_DIR}/${defect}" "${model}" ${variants})
-    message(STATUS "defect ${defect}: expecting ${property} to fail")
+    message(STATUS "defect ${defect}: expecting ${property} to fail in configuration ${cname}")
+    file(APPEND "${WORK_DIR}/results.txt" "defect ${defect} in configuration ${cname}:\n")
     run_check("${WORK_DIR}/${defect}" ${property} ${kind} errors)
     if(NOT errors GREATER 0)
       list(APPEND missed "${defect} (${property}: errors ${errors})")
