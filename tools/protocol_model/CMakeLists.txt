@@ -3,8 +3,9 @@
 # Added from test/CMakeLists.txt. The generator is always built, so a trigger or guard added to
 # the table without a meaning in the model fails the build (its switches are exhaustive).
 # protocol_model_parse checks that spin parses what it writes, protocol_model_verify searches
-# every property exhaustively in each configuration of run_spin.cmake, protocol_model_defects
-# checks that each planted defect is caught by its property (docs/protocol_model.md). When spin
+# every property completely, under the model's abstractions, in each configuration of
+# run_spin.cmake, protocol_model_defects checks that each planted defect is caught by its own
+# property (docs/protocol_model.md lists the abstractions and what they hide). When spin
 # or a C compiler is missing, the tests fail with a message naming the package.
 add_executable(mobidock_promela promela_main.cpp promela_model.cpp)
 target_link_libraries(mobidock_promela PRIVATE mobidock::core)
