@@ -261,10 +261,11 @@ class Writer {
           " * to a full channel is one of the losses, a resend or heartbeat identical to a copy\n"
           " * still queued is not queued twice. The\n"
           " * bounds make the state space finite and let progress happen: with MAX_LOSS +\n"
-          " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire at any moment\n"
-          " * run and nothing else in the system can move (the awaited message was lost, or nobody\n"
-          " * will send it), and at most MAX_LATE times while something still could (a reply or an\n"
-          " * event later than the timer), so the abort paths are explored too.\n"
+          " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire only when\n"
+          " * nothing else in the system can move (the awaited message was lost, or nobody will\n"
+          " * send it), and at most MAX_LATE times while something still could (a reply or an\n"
+          " * event later than the timer). A party's own actions wait until its incoming channels\n"
+          " * are empty. Both are abstractions that hide behaviours (docs/protocol_model.md).\n"
           " * Environment: the TAUV asks for recovery at most MAX_STARTS times, any party cancels\n"
           " * at most MAX_CANCELS times in any state, the link is lost at most MAX_LINK_LOST times,\n"
           " * the operator at the SV acts at most MAX_OPERATOR times; the planner, the latch, the\n"
@@ -635,9 +636,9 @@ class Writer {
       if (s != me) from.push_back(s);
     const std::string a = std::to_string(from[0] * 3 + me), b = std::to_string(from[1] * 3 + me);
     // A party's own actions (timer expiry, local and operator events, heartbeats) are taken
-    // only when its incoming channels are empty. They commute with the others' sends into
-    // those channels (a send reads nothing of the receiver), so every order of events is
-    // still represented: a message waiting in the channel could equally be sent just after.
+    // only when its incoming channels are empty. This is an abstraction, not a reduction: it
+    // hides every run in which a party acts while a message to it is in flight (two parties
+    // never act crossed, e.g. a cancel crossing a reply); docs/protocol_model.md lists it.
     const std::string quiet_in = idle + " && empty(ch[" + a + "]) && empty(ch[" + b + "])";
     o_ << "  :: atomic { " << idle << " && (nempty(ch[" << a << "]) || nempty(ch[" << b << "])) ->\n"
        << "       if\n"

@@ -256,7 +256,8 @@ function(error_is_own dir name kind ok_out why_out)
 endfunction()
 
 # One model whose init picks one of the configurations: one verifier build, and each search
-# covers the union of the configurations' state spaces (each one exhaustively).
+# covers the union of the configurations' state spaces (each one completely, under the model's
+# abstractions).
 set(args "")
 foreach(c IN LISTS configurations)
   string(FIND "${c}" "|" bar)
