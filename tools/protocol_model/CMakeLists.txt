@@ -27,3 +27,12 @@ foreach(mode IN ITEMS parse verify defects)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_spin.cmake)
   set_tests_properties(protocol_model_${mode} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# row_coverage.py (docs/protocol_model.md, "Row coverage") against a hand-written model and pan output.
+find_program(MOBIDOCK_PYTHON3 python3 DOC "Python 3 for tools/protocol_model/row_coverage.py")
+if(MOBIDOCK_PYTHON3)
+  add_test(NAME protocol_model_row_coverage
+    COMMAND ${MOBIDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/row_coverage_test.py)
+else()
+  message(WARNING "mobidock: python3 not found; protocol_model_row_coverage is not registered")
+endif()
