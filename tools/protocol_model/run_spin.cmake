@@ -127,7 +127,8 @@ function(run_check dir name kind errors_out)
   # pan exits 0 whether or not it finds errors; anything else (a crash, a signal, an abort)
   # is a broken search whatever its last words were.
   if(NOT rc STREQUAL "0")
-    message(FATAL_ERROR "${cmd} in ${dir} exited with '${rc}' (output in ${dir}/${name}.out):\n${err}")
+    string(REPLACE ";" " " cmd_text "${cmd}")
+    message(FATAL_ERROR "${cmd_text} in ${dir} exited with '${rc}' (output in ${dir}/${name}.out):\n${err}")
   endif()
   # A violation of the model's own bounds (a full channel, an outgrown send log) is not a
   # verdict on the protocol: count it as an incomplete search, never as the property failing.
