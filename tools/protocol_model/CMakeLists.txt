@@ -3,8 +3,9 @@
 # Added from test/CMakeLists.txt. The generator is always built, so a trigger or guard added to
 # the table without a meaning in the model fails the build (its switches are exhaustive).
 # protocol_model_parse checks that spin parses what it writes, protocol_model_verify searches
-# every property exhaustively in each configuration of run_spin.cmake, protocol_model_defects
-# checks that each planted defect is caught by its property (docs/protocol_model.md). When spin
+# every property completely, under the model's abstractions, in each configuration of
+# run_spin.cmake, protocol_model_defects checks that each planted defect is caught by its own
+# property (docs/protocol_model.md lists the abstractions and what they hide). When spin
 # or a C compiler is missing, the tests fail with a message naming the package.
 add_executable(mobidock_promela promela_main.cpp promela_model.cpp)
 target_link_libraries(mobidock_promela PRIVATE mobidock::core)
@@ -32,3 +33,12 @@ foreach(mode IN ITEMS parse verify defects)
     set_tests_properties(protocol_model_${mode} PROPERTIES LABELS spin_search)
   endif()
 endforeach()
+
+# row_coverage.py (docs/protocol_model.md, "Row coverage") against a hand-written model and pan output.
+find_program(MOBIDOCK_PYTHON3 python3 DOC "Python 3 for tools/protocol_model/row_coverage.py")
+if(MOBIDOCK_PYTHON3)
+  add_test(NAME protocol_model_row_coverage
+    COMMAND ${MOBIDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/row_coverage_test.py)
+else()
+  message(WARNING "mobidock: python3 not found; protocol_model_row_coverage is not registered")
+endif()

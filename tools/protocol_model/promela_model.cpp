@@ -167,11 +167,12 @@ class Writer {
 
   /// The per-configuration values the model reads, as (macro, Promela value).
   std::vector<std::pair<std::string, std::string>> runValues(const ModelBounds& b) const {
-    const auto judged = judgedMessages(rows_);
-    const int n = static_cast<int>(judged.size());
+    // check() has made sure that the names are judged message types.
     std::string deny = "255", ask = "255";
-    if (b.sv_rule >= 2 && b.sv_rule <= 1 + n) deny = mName(judged[static_cast<std::size_t>(b.sv_rule - 2)]);
-    if (b.sv_rule >= 2 + n && b.sv_rule <= 1 + 2 * n) ask = mName(judged[static_cast<std::size_t>(b.sv_rule - 2 - n)]);
+    for (MsgType t : judgedMessages(rows_)) {
+      if (b.sv_deny == protocol::toString(t)) deny = mName(t);
+      if (b.sv_ask == protocol::toString(t)) ask = mName(t);
+    }
     const auto v = [](int x) { return std::to_string(x); };
     return {{"MAX_LOSS", v(b.max_loss)},         {"MAX_DUP", v(b.max_dup)},
             {"MAX_REORDER", v(b.max_reorder)},   {"MAX_RETRIES", v(b.max_retries)},
@@ -187,6 +188,31 @@ class Writer {
 
   /// What the model's translation needs of the table beyond its own structural rules.
   bool check(std::string& error) const {
+    const auto judged = judgedMessages(rows_);
+    std::string judged_names;
+    for (MsgType t : judged) judged_names += (judged_names.empty() ? "" : ", ") + std::string(protocol::toString(t));
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      const ModelBounds& b = runs_[k];
+      const std::string where = "configuration " + std::to_string(k + 1) + ": ";
+      for (const std::string* name : {&b.sv_deny, &b.sv_ask}) {
+        if (name->empty()) continue;
+        const char* field = name == &b.sv_deny ? "sv_deny" : "sv_ask";
+        bool known = false;
+        for (MsgType t : judged) known = known || *name == protocol::toString(t);
+        if (!known) {
+          error = where + field + "=" + *name + " is not a message type the SV judges (" + judged_names + ")";
+          return false;
+        }
+        if (b.sv_rule != 1) {
+          error = where + field + " needs sv_rule=1 (fixed verdicts), not sv_rule=" + std::to_string(b.sv_rule);
+          return false;
+        }
+      }
+      if (!b.sv_deny.empty() && b.sv_deny == b.sv_ask) {
+        error = where + "sv_deny and sv_ask name the same message type " + b.sv_deny;
+        return false;
+      }
+    }
     for (std::size_t i = 0; i < rows_.size(); ++i) {
       const Transition& r = rows_[i];
       const bool decide = r.effect == Effect::kDecideHeldApprove || r.effect == Effect::kDecideHeldDeny ||
@@ -235,10 +261,11 @@ class Writer {
           " * to a full channel is one of the losses, a resend or heartbeat identical to a copy\n"
           " * still queued is not queued twice. The\n"
           " * bounds make the state space finite and let progress happen: with MAX_LOSS +\n"
-          " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire at any moment\n"
-          " * run and nothing else in the system can move (the awaited message was lost, or nobody\n"
-          " * will send it), and at most MAX_LATE times while something still could (a reply or an\n"
-          " * event later than the timer), so the abort paths are explored too.\n"
+          " * MAX_REORDER <= MAX_RETRIES a wait can always be answered. Timers fire only when\n"
+          " * nothing else in the system can move (the awaited message was lost, or nobody will\n"
+          " * send it), and at most MAX_LATE times while something still could (a reply or an\n"
+          " * event later than the timer). A party's own actions wait until its incoming channels\n"
+          " * are empty. Both are abstractions that hide behaviours (docs/protocol_model.md).\n"
           " * Environment: the TAUV asks for recovery at most MAX_STARTS times, any party cancels\n"
           " * at most MAX_CANCELS times in any state, the link is lost at most MAX_LINK_LOST times,\n"
           " * the operator at the SV acts at most MAX_OPERATOR times; the planner, the latch, the\n"
@@ -255,9 +282,13 @@ class Writer {
     }
     o_ << "#define CAP " << cap << "\n#define MAXLOG " << log << "\n";
     const auto judged = judgedMessages(rows_);
-    o_ << "/* sv_rule: 0 free verdicts, 1 approve all, 1+k deny / 1+" << judged.size() << "+k ask about the k-th of:";
+    o_ << "/* sv_rule: 0 free verdicts, 1 approve all but sv_deny (denied) and sv_ask (the operator asked), each one of:";
     for (MsgType t : judged) o_ << " " << protocol::toString(t);
     o_ << " */\n";
+    for (std::size_t k = 0; k < runs_.size(); ++k)
+      o_ << "/* configuration " << k + 1 << ": sv_rule " << runs_[k].sv_rule << ", sv_deny "
+         << (runs_[k].sv_deny.empty() ? "none" : runs_[k].sv_deny) << ", sv_ask "
+         << (runs_[k].sv_ask.empty() ? "none" : runs_[k].sv_ask) << " */\n";
     if (runs_.size() == 1) {
       for (const auto& kv : runValues(b_)) o_ << "#define " << kv.first << " " << kv.second << "\n";
     } else {
@@ -605,9 +636,9 @@ class Writer {
       if (s != me) from.push_back(s);
     const std::string a = std::to_string(from[0] * 3 + me), b = std::to_string(from[1] * 3 + me);
     // A party's own actions (timer expiry, local and operator events, heartbeats) are taken
-    // only when its incoming channels are empty. They commute with the others' sends into
-    // those channels (a send reads nothing of the receiver), so every order of events is
-    // still represented: a message waiting in the channel could equally be sent just after.
+    // only when its incoming channels are empty. This is an abstraction, not a reduction: it
+    // hides every run in which a party acts while a message to it is in flight (two parties
+    // never act crossed, e.g. a cancel crossing a reply); docs/protocol_model.md lists it.
     const std::string quiet_in = idle + " && empty(ch[" + a + "]) && empty(ch[" + b + "])";
     o_ << "  :: atomic { " << idle << " && (nempty(ch[" << a << "]) || nempty(ch[" << b << "])) ->\n"
        << "       if\n"
@@ -765,26 +796,46 @@ std::vector<MsgType> judgedMessages(const std::vector<Transition>& rows) {
   return out;
 }
 
-bool setBound(ModelBounds& b, const std::string& assignment) {
+bool setBound(ModelBounds& b, const std::string& assignment, std::string& error) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos) return false;
+  if (eq == std::string::npos) {
+    error = "--bound wants NAME=VALUE, not '" + assignment + "'";
+    return false;
+  }
   const std::string name = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  if (value.empty() || value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos) return false;
+  if (name == "sv_deny" || name == "sv_ask") {
+    // A name, so that a new judged message type cannot silently retarget a configuration.
+    if (value.empty() || value.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") != std::string::npos) {
+      error = name + " wants a message type's name (lower case, e.g. trajectory_ack), not '" + value + "'";
+      return false;
+    }
+    (name == "sv_deny" ? b.sv_deny : b.sv_ask) = value;
+    return true;
+  }
+  if (value.empty() || value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(value) > 100) {
+    error = name + " wants an integer 0..100, not '" + value + "'";
+    return false;
+  }
   const int v = std::stoi(value);
-  if (v > 100) return false;
+  if (name == "sv_rule" && v > 1) {
+    error = "sv_rule is 0 (free verdicts) or 1 (fixed: sv_deny and sv_ask name the exceptions), not " + value;
+    return false;
+  }
   for (const auto& f : boundFields())
     if (name == f.first) {
       b.*(f.second) = v;
       return true;
     }
+  error = "unknown bound '" + name + "'; one of " + boundNames();
   return false;
 }
 
 std::string boundNames() {
   std::string out;
   for (const auto& f : boundFields()) out += (out.empty() ? "" : ", ") + std::string(f.first);
-  return out;
+  return out + ", sv_deny, sv_ask";
 }
 
 const std::vector<Property>& properties() {
