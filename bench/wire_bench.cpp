@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // The wire format's cost per message (docs/comms.md): seal (encode + tag) at the sender and
 // open (check the tag, decode, replay window) at a receiver, for a heartbeat (the periodic
-// message), a docking request and the largest frame (a 16-segment trajectory).
+// message), a docking request and the largest frame (a 16-segment trajectory); and the TAUV's
+// telemetry frame (measurement_wire.hpp): encode + tag, then check the tag, decode and the
+// sender's replay window, as LinkRouter::poll does.
 //   mobidock_wire_bench [--benchmark_repetitions=5]
+#include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/comms/wire.hpp"
+#include "mobidock/geo/frames.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -63,8 +67,39 @@ void sealOpen(benchmark::State& state, protocol::MsgType t) {
 void BM_WireHeartbeatSealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kHeartbeat); }
 void BM_WireDockingRequestSealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kDockingRequest); }
 void BM_WireTrajectory16SealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kTrajectory); }
+void BM_TelemetryFrameSealOpen(benchmark::State& state) {
+  const comms::WireParams p = params(protocol::Party::kDs);
+  estimation::Measurement m;
+  m.kind = estimation::MeasurementKind::kTelemetry;
+  m.t_valid_s = 512.25;
+  m.geodetic = {53.5001234, 8.1009876, -20.125};
+  m.pose.orientation = geo::quatFromRpy(0.01, -0.02, 1.2345);
+  m.velocity = geo::Vec3(1.5, -0.02, 0.003);
+  m.position_sigma_m = 0.5;
+  m.velocity_sigma_mps = 0.02;
+  m.angle_sigma_rad = 0.005;
+  std::uint8_t buf[comms::kMaxFrameBytes];
+  comms::ReplayWindow window;
+  estimation::Measurement out;
+  protocol::Party sender = protocol::Party::kCount;
+  std::uint32_t counter = 0;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const comms::WireResult s = comms::encodeMeasurementFrame(m, protocol::Party::kTauv, protocol::Party::kDs,
+                                                              ++counter, 1, p.keys[0].key, buf, sizeof buf);
+    const comms::WireResult r =
+        comms::decodeMeasurementFrame(buf, s.bytes, p.keys.data(), p.key_count, protocol::Party::kDs, out, sender);
+    if (!r.ok() || window.check(r.counter) != comms::WireStatus::kOk) state.SkipWithError("telemetry refused");
+    window.commit(r.counter);
+    bytes = s.bytes;
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["frame_bytes"] = static_cast<double>(bytes);
+}
+
 BENCHMARK(BM_WireHeartbeatSealOpen);
 BENCHMARK(BM_WireDockingRequestSealOpen);
 BENCHMARK(BM_WireTrajectory16SealOpen);
+BENCHMARK(BM_TelemetryFrameSealOpen);
 
 }  // namespace

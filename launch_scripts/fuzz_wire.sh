@@ -16,10 +16,10 @@ if ! command -v "$cxx" > /dev/null; then
   exit 2
 fi
 mkdir -p "$work/corpus" "$work/seeds" "$work/artifacts"
-common=(-std=c++17 -g -O1 -I"$root/include" -I"$root/test/core")
+common=(-std=c++17 -g -O1 -I"$root/include" -I"$root/test/core" -I/usr/include/eigen3)
 "$cxx" "${common[@]}" -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  "$root/tools/fuzz/wire_fuzz.cpp" "$root/src/comms/wire.cpp" -lsodium -o "$work/wire_fuzz"
-"$cxx" "${common[@]}" "$root/tools/fuzz/wire_corpus.cpp" "$root/src/comms/wire.cpp" -lsodium \
+  "$root/tools/fuzz/wire_fuzz.cpp" "$root/src/comms/wire.cpp" "$root/src/comms/measurement_wire.cpp" -lsodium -o "$work/wire_fuzz"
+"$cxx" "${common[@]}" "$root/tools/fuzz/wire_corpus.cpp" "$root/src/comms/wire.cpp" "$root/src/comms/measurement_wire.cpp" -lsodium \
   -o "$work/wire_corpus"
 "$work/wire_corpus" "$work/seeds"
 # -max_len: the largest frame (428 bytes) plus the selector byte and some slack.

@@ -4,13 +4,20 @@
 // half of them re-signed with the right key so that the mutations reach the field checks
 // behind the MAC. Every input lies in a heap block of exactly its size, so the sanitizer
 // build (MOBIDOCK_SANITIZE) reports any read past its end. Asserts: no crash, every accepted
-// frame re-encodes to the very same bytes, and each kind of rejection was reached.
+// frame re-encodes to the very same bytes, and each kind of rejection was reached. The
+// corpus holds the two measurement frames too (telemetry 0x40, SV fix 0x41); a frame of
+// those types goes to decodeMeasurementFrame, as LinkRouter::poll routes it, and an accepted
+// one must re-encode to the same bytes except the orientation (re-normalised) and decode
+// again to the same fields.
 // MOBIDOCK_WIRE_FUZZ_ITERS overrides the 200,000 inputs.
+#include "measurement_fixtures.hpp"
 #include "wire_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <utility>
 #include <random>
 #include <string>
 #include <vector>
@@ -33,6 +40,11 @@ std::vector<std::vector<std::uint8_t>> corpus() {
       }
       m.header.seq = static_cast<std::uint32_t>(rng());
       const WireResult r = encodeFrame(m, peerOf(m.header.sender), counter++, 9, keyBytes(0), buf.data(), buf.size());
+      EXPECT_TRUE(r.ok());
+      out.emplace_back(buf.begin(), buf.begin() + static_cast<long>(r.bytes));
+    }
+    for (const auto& [m, from] : {std::pair{sampleTelemetry(), Party::kTauv}, std::pair{sampleFix(), Party::kSv}}) {
+      const WireResult r = encodeMeasurementFrame(m, from, Party::kDs, counter++, 9, keyBytes(0), buf.data(), buf.size());
       EXPECT_TRUE(r.ok());
       out.emplace_back(buf.begin(), buf.begin() + static_cast<long>(r.bytes));
     }
@@ -94,11 +106,45 @@ long iterations() {
   return env != nullptr ? std::atol(env) : 200000;
 }
 
+/// True if the accepted measurement frame `w` (decoded as `m` from `sender`) re-encodes to the
+/// same bytes, its telemetry quaternion (bytes 28..35) aside, and decodes again to the same
+/// fields; a failure is reported with input number `i`.
+bool measurementReencodes(const std::vector<std::uint8_t>& w, const WireKey* keys, Party self,
+                          const estimation::Measurement& m, Party sender, std::uint32_t counter, long i) {
+  std::array<std::uint8_t, kMaxFrameBytes> re{};
+  const WireResult e =
+      encodeMeasurementFrame(m, sender, self, counter, w[4], keys[w[4] == 9 ? 0 : 1].key, re.data(), re.size());
+  if (!e.ok() || e.bytes != w.size()) {
+    ADD_FAILURE() << "input " << i << ": accepted measurement re-encodes as " << toString(e.status) << " "
+                  << toString(e.field);
+    return false;
+  }
+  for (std::size_t b = 0; b + kTagBytes < w.size(); ++b) {
+    if (w[2] == kWireTypeTelemetry && b >= 28 && b < 36) continue;
+    if (re[b] != w[b]) {
+      ADD_FAILURE() << "input " << i << ": accepted measurement re-encodes differently at byte " << b;
+      return false;
+    }
+  }
+  estimation::Measurement m2;
+  Party s2 = Party::kCount;
+  const bool same = decodeMeasurementFrame(re.data(), e.bytes, keys, 2, self, m2, s2).ok() && s2 == sender &&
+                    m2.t_valid_s == m.t_valid_s && m2.geodetic.latitude_deg == m.geodetic.latitude_deg &&
+                    m2.geodetic.longitude_deg == m.geodetic.longitude_deg &&
+                    m2.geodetic.altitude_m == m.geodetic.altitude_m && m2.velocity == m.velocity &&
+                    m2.position_sigma_m == m.position_sigma_m && m2.velocity_sigma_mps == m.velocity_sigma_mps &&
+                    m2.angle_sigma_rad == m.angle_sigma_rad &&
+                    m2.pose.orientation.angularDistance(m.pose.orientation) < 2e-4 &&
+                    std::abs(m.pose.orientation.norm() - 1.0) < 1e-9;
+  if (!same) ADD_FAILURE() << "input " << i << ": accepted measurement decodes again to other fields";
+  return same;
+}
+
 TEST(WireFuzz, MutatedFramesNeverCrashAndAcceptedOnesReencodeIdentically) {
   const auto seeds = corpus();
   std::mt19937_64 rng(20261215);
   const WireKey keys[] = {{9, keyBytes(0)}, {4, keyBytes(99)}};
-  std::array<long, kWireStatusCount> seen{};
+  std::array<long, kWireStatusCount> seen{}, seen_measurement{};
   std::array<std::uint8_t, kMaxFrameBytes> re{};
   long mismatches = 0;
   const long n = iterations();
@@ -112,6 +158,20 @@ TEST(WireFuzz, MutatedFramesNeverCrashAndAcceptedOnesReencodeIdentically) {
     // every fourth input a fixed TAUV (so kWrongRecipient is reached too).
     const bool fixed_self = i % 4 == 0 || w.size() <= 11 || w[11] >= 3;
     const Party self = fixed_self ? Party::kTauv : static_cast<Party>(w[11]);
+    if (isMeasurementFrame(exact.get(), w.size())) {
+      estimation::Measurement m;
+      Party sender = Party::kCount;
+      const WireResult r = decodeMeasurementFrame(exact.get(), w.size(), keys, 2, self, m, sender);
+      ASSERT_LT(static_cast<std::size_t>(r.status), kWireStatusCount);
+      ++seen_measurement[static_cast<std::size_t>(r.status)];
+      if (r.ok() && !measurementReencodes(w, keys, self, m, sender, r.counter, i)) ++mismatches;
+      continue;
+    }
+    if (i % 8 == 1) {  // a protocol frame is never a measurement
+      estimation::Measurement m;
+      Party sender = Party::kCount;
+      EXPECT_FALSE(decodeMeasurementFrame(exact.get(), w.size(), keys, 2, self, m, sender).ok()) << "input " << i;
+    }
     Message out;
     const WireResult r = decodeFrame(exact.get(), w.size(), keys, 2, self, out);
     ASSERT_LT(static_cast<std::size_t>(r.status), kWireStatusCount);
@@ -130,11 +190,20 @@ TEST(WireFuzz, MutatedFramesNeverCrashAndAcceptedOnesReencodeIdentically) {
   for (std::size_t s = 0; s < kWireStatusCount; ++s) {
     summary += std::string(toString(static_cast<WireStatus>(s))) + "=" + std::to_string(seen[s]) + " ";
   }
-  std::printf("wire fuzz: %ld inputs: %s\n", n, summary.c_str());
+  std::string msummary;
+  for (std::size_t s = 0; s < kWireStatusCount; ++s) {
+    msummary += std::string(toString(static_cast<WireStatus>(s))) + "=" + std::to_string(seen_measurement[s]) + " ";
+  }
+  std::printf("wire fuzz: %ld inputs: protocol decoder: %s\nmeasurement decoder: %s\n", n, summary.c_str(),
+              msummary.c_str());
   if (n >= 100000) {  // the full run must have reached every decoder outcome
     for (WireStatus s : {WireStatus::kOk, WireStatus::kTruncated, WireStatus::kBadVersion, WireStatus::kBadType,
                          WireStatus::kBadLength, WireStatus::kUnknownKey, WireStatus::kBadMac, WireStatus::kBadField}) {
       EXPECT_GT(seen[static_cast<std::size_t>(s)], 0) << toString(s);
+    }
+    for (WireStatus s : {WireStatus::kOk, WireStatus::kTruncated, WireStatus::kBadLength, WireStatus::kBadMac,
+                         WireStatus::kBadField, WireStatus::kWrongRecipient}) {
+      EXPECT_GT(seen_measurement[static_cast<std::size_t>(s)], 0) << "measurement " << toString(s);
     }
   }
 }

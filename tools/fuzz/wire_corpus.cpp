@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Writes the libFuzzer seed corpus for wire_fuzz: one valid frame of every message type (a
-// trajectory with 0, 1, 3 and 16 segments), each with selector byte 1 (re-sign) and 0.
+// trajectory with 0, 1, 3 and 16 segments) and the two measurement frames (telemetry 0x40,
+// SV USBL fix 0x41; test::sampleTelemetry, test::sampleFix), each with selector byte 1
+// (re-sign) and 0.
 //   wire_corpus <dir>
+#include "measurement_fixtures.hpp"
 #include "wire_fixtures.hpp"
 
 #include <cstdio>
@@ -15,6 +18,13 @@ int main(int argc, char** argv) {
   }
   int written = 0;
   std::uint32_t counter = 1;
+  const auto write = [&](const std::uint8_t* buf, std::size_t bytes) {
+    const std::string path = std::string(argv[1]) + "/seed_" + std::to_string(written++);
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    const bool ok = f != nullptr && std::fwrite(buf, 1, bytes, f) == bytes;
+    if (f != nullptr) std::fclose(f);
+    return ok;
+  };
   for (int variant = 0; variant < 4; ++variant) {
     for (auto m : test::allSamples()) {
       auto* t = std::get_if<mobidock::protocol::Trajectory>(&m.body);
@@ -29,13 +39,22 @@ int main(int argc, char** argv) {
       const WireResult r =
           encodeFrame(m, test::peerOf(m.header.sender), counter++, 9, test::keyBytes(0), buf + 1, kMaxFrameBytes);
       if (!r.ok()) return 1;
-      for (std::uint8_t sel : {std::uint8_t{0}, std::uint8_t{1}}) {
+      for (std::uint8_t sel : {std::uint8_t{0}, std::uint8_t{1}, std::uint8_t{5}}) {
         buf[0] = sel;
-        const std::string path = std::string(argv[1]) + "/seed_" + std::to_string(written++);
-        std::FILE* f = std::fopen(path.c_str(), "wb");
-        if (f == nullptr || std::fwrite(buf, 1, r.bytes + 1, f) != r.bytes + 1) return 1;
-        std::fclose(f);
+        if (!write(buf, r.bytes + 1)) return 1;
       }
+    }
+  }
+  for (const auto& mp : {test::sampleTelemetry(), test::sampleFix()}) {
+    std::uint8_t buf[kMaxFrameBytes + 1];
+    const auto from = mp.kind == mobidock::estimation::MeasurementKind::kTelemetry ? mobidock::protocol::Party::kTauv
+                                                                                  : mobidock::protocol::Party::kSv;
+    const WireResult r = encodeMeasurementFrame(mp, from, mobidock::protocol::Party::kDs, counter++, 9,
+                                                test::keyBytes(0), buf + 1, kMaxFrameBytes);
+    if (!r.ok()) return 1;
+    for (std::uint8_t sel : {std::uint8_t{0}, std::uint8_t{1}}) {
+      buf[0] = sel;
+      if (!write(buf, r.bytes + 1)) return 1;
     }
   }
   std::printf("wire_corpus: %d seeds in %s\n", written, argv[1]);

@@ -4,11 +4,18 @@
 // overwritten with the right one for the fuzz key, so that the fuzzer explores the field
 // checks behind the MAC (a key holder's malformed frame); clear: the frame is taken as is
 // (a forger's). The frame lies in a heap block of exactly its size, so AddressSanitizer
-// reports a read past its end. An accepted frame must re-encode to the very same bytes.
+// reports a read past its end. A frame of type 0x40 or 0x41 goes to decodeMeasurementFrame,
+// any other to decodeFrame, as LinkRouter::poll routes them; selector bit 2 also hands a
+// protocol frame to decodeMeasurementFrame, which must refuse it. An accepted protocol frame
+// must re-encode to the very same bytes; an accepted measurement frame must re-encode to the
+// same bytes except the orientation (re-normalised before quantising), and decode again to
+// the same measurement.
+#include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/comms/wire.hpp"
 
 #include <sodium.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,6 +29,49 @@ WireKeyBytes fuzzKey() {
   WireKeyBytes k{};
   for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(i);  // the seeds' key (key id 9)
   return k;
+}
+
+/// The measurement path: decode; an accepted frame re-encodes and decodes to the same fields.
+void measurement(const std::uint8_t* frame, std::size_t n, const WireKey* keys, mobidock::protocol::Party self) {
+  using mobidock::estimation::Measurement;
+  Measurement m;
+  mobidock::protocol::Party sender = mobidock::protocol::Party::kCount;
+  const WireResult r = decodeMeasurementFrame(frame, n, keys, 2, self, m, sender);
+  if (static_cast<std::size_t>(r.status) >= kWireStatusCount) std::abort();
+  if (!r.ok()) return;
+  const bool finite = std::isfinite(m.t_valid_s) && std::isfinite(m.geodetic.latitude_deg) &&
+                      std::isfinite(m.geodetic.longitude_deg) && std::isfinite(m.geodetic.altitude_m) &&
+                      std::isfinite(m.position_sigma_m) && m.position_sigma_m >= 0.0 &&
+                      std::isfinite(m.velocity_sigma_mps) && std::isfinite(m.angle_sigma_rad) &&
+                      m.pose.orientation.coeffs().allFinite() && std::abs(m.pose.orientation.norm() - 1.0) < 1e-9 &&
+                      m.velocity.allFinite();
+  if (!finite || r.bytes != n) {
+    std::fprintf(stderr, "accepted measurement frame decodes to a non-finite or unnormalised field\n");
+    std::abort();
+  }
+  std::uint8_t re[kMaxFrameBytes];
+  const WireKeyBytes& key = frame[4] == 9 ? keys[0].key : keys[1].key;
+  const WireResult e = encodeMeasurementFrame(m, sender, self, r.counter, frame[4], key, re, sizeof re);
+  // Bytes 28..35 are the telemetry's quaternion; everything else (header, stamp, position,
+  // velocity, sigmas) must come back bit for bit.
+  bool same = e.ok() && e.bytes == n;
+  for (std::size_t i = 0; same && i + kTagBytes < n; ++i) {
+    const bool quat = frame[2] == kWireTypeTelemetry && i >= 28 && i < 36;
+    same = quat || re[i] == frame[i];
+  }
+  Measurement m2;
+  mobidock::protocol::Party sender2 = mobidock::protocol::Party::kCount;
+  same = same && decodeMeasurementFrame(re, e.bytes, keys, 2, self, m2, sender2).ok() && sender2 == sender &&
+         m2.t_valid_s == m.t_valid_s && m2.geodetic.latitude_deg == m.geodetic.latitude_deg &&
+         m2.geodetic.longitude_deg == m.geodetic.longitude_deg && m2.geodetic.altitude_m == m.geodetic.altitude_m &&
+         m2.velocity == m.velocity && m2.position_sigma_m == m.position_sigma_m &&
+         m2.velocity_sigma_mps == m.velocity_sigma_mps && m2.angle_sigma_rad == m.angle_sigma_rad &&
+         m2.pose.orientation.angularDistance(m.pose.orientation) < 2e-4;
+  if (!same) {
+    std::fprintf(stderr, "accepted measurement frame re-encodes differently: %s %s\n", toString(e.status),
+                 toString(e.field));
+    std::abort();
+  }
 }
 
 }  // namespace
@@ -43,6 +93,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using mobidock::protocol::Party;
   const bool fixed_self = (data[0] & 2u) != 0 || n <= 11 || frame[11] >= 3;
   const Party self = fixed_self ? Party::kTauv : static_cast<Party>(frame[11]);
+  if (isMeasurementFrame(frame.get(), n)) {
+    measurement(frame.get(), n, keys, self);
+    return 0;
+  }
+  if ((data[0] & 4u) != 0) {  // a protocol frame is never a measurement
+    mobidock::estimation::Measurement m;
+    Party sender = Party::kCount;
+    if (decodeMeasurementFrame(frame.get(), n, keys, 2, self, m, sender).ok()) std::abort();
+  }
   mobidock::protocol::Message out;
   const WireResult r = decodeFrame(frame.get(), n, keys, 2, self, out);
   if (static_cast<std::size_t>(r.status) >= kWireStatusCount) std::abort();
