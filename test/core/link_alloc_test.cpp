@@ -58,8 +58,7 @@ TEST(LinkAlloc, RouterAndLinkSendPollAllocateNothing) {
         hb.header.seq = seq++;
         n = encodeFrame(hb, to, ++tauv_counter, 9, keyBytes(0), buf->data(), buf->size()).bytes;
       } else {
-        n = encodeMeasurementFrame(telemetry, from, to, ++tauv_counter, 9, keyBytes(0), buf->data(), buf->size())
-                .bytes;
+        n = encodeMeasurementFrame(telemetry, from, to, ++tauv_counter, 9, keyBytes(0), buf->data(), buf->size()).bytes;
       }
       const TrafficClass cls = step % 7 == 0 ? TrafficClass::kProtocol : TrafficClass::kTelemetry;
       (void)fleet->of(from).send(to, buf->data(), n, cls, t, g);
@@ -70,9 +69,9 @@ TEST(LinkAlloc, RouterAndLinkSendPollAllocateNothing) {
       }
     }
     {  // the SV's USBL fix of the TAUV to the DS
-      const std::size_t n = encodeMeasurementFrame(fix, Party::kSv, Party::kDs, ++sv_counter, 9, keyBytes(0),
-                                                   buf->data(), buf->size())
-                                .bytes;
+      const std::size_t n =
+          encodeMeasurementFrame(fix, Party::kSv, Party::kDs, ++sv_counter, 9, keyBytes(0), buf->data(), buf->size())
+              .bytes;
       (void)fleet->of(Party::kSv).send(Party::kDs, buf->data(), n, TrafficClass::kTelemetry, t, g);
       while (fleet->of(Party::kDs).poll(t, g, *f)) {
         ++delivered;

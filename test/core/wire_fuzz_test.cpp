@@ -17,9 +17,9 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <utility>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mobidock::comms {
@@ -44,7 +44,8 @@ std::vector<std::vector<std::uint8_t>> corpus() {
       out.emplace_back(buf.begin(), buf.begin() + static_cast<long>(r.bytes));
     }
     for (const auto& [m, from] : {std::pair{sampleTelemetry(), Party::kTauv}, std::pair{sampleFix(), Party::kSv}}) {
-      const WireResult r = encodeMeasurementFrame(m, from, Party::kDs, counter++, 9, keyBytes(0), buf.data(), buf.size());
+      const WireResult r =
+          encodeMeasurementFrame(m, from, Party::kDs, counter++, 9, keyBytes(0), buf.data(), buf.size());
       EXPECT_TRUE(r.ok());
       out.emplace_back(buf.begin(), buf.begin() + static_cast<long>(r.bytes));
     }
