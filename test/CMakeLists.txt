@@ -41,12 +41,14 @@ target_compile_options(mobidock_protocol_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MO
 target_compile_definitions(mobidock_protocol_tests PRIVATE MOBIDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mobidock_protocol_tests DISCOVERY_TIMEOUT 60)
 
-# The wire format and its fuzzed decoder (issue #12, docs/comms.md): small and separate.
+# The wire format, the measurement frames and their fuzzed decoders (issue #12, docs/comms.md):
+# small and separate.
 # wire_alloc_test.cpp replaces operator new for this executable to count allocations.
 add_executable(mobidock_wire_tests
   core/wire_test.cpp
   core/wire_fuzz_test.cpp
   core/wire_alloc_test.cpp
+  core/measurement_wire_test.cpp
 )
 target_link_libraries(mobidock_wire_tests PRIVATE mobidock::core PkgConfig::SODIUM GTest::gtest_main)
 target_compile_options(mobidock_wire_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})
