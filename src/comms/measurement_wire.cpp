@@ -12,6 +12,10 @@ using estimation::Measurement;
 using estimation::MeasurementKind;
 using protocol::Party;
 
+/// The one vessel that sends a kind: telemetry is the TAUV's own navigation, a USBL fix of
+/// the TAUV the SV's (measurement_wire.hpp).
+constexpr Party senderOf(bool telemetry) noexcept { return telemetry ? Party::kTauv : Party::kSv; }
+
 constexpr double kLatLonScale = 1e7;      // [1/deg]
 constexpr double kMmScale = 1000.0;       // [1/m], [1/(m/s)]
 constexpr double kCmScale = 100.0;        // [1/m]: position sigmas, up to 655.35 m
@@ -75,7 +79,7 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
   const bool telemetry = m.kind == MeasurementKind::kTelemetry;
   if (!telemetry && m.kind != MeasurementKind::kUsblGeographic) return fail(WireStatus::kBadType);
   const auto s = static_cast<std::uint8_t>(sender), to = static_cast<std::uint8_t>(recipient);
-  if (s >= protocol::kPartyCount) return fail(WireStatus::kBadField, WireField::kSender);
+  if (sender != senderOf(telemetry)) return fail(WireStatus::kBadField, WireField::kSender);
   if (to >= protocol::kPartyCount || to == s) return fail(WireStatus::kBadField, WireField::kRecipient);
   if (counter == 0) return fail(WireStatus::kBadField, WireField::kFrameCounter);
   const std::size_t total = telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes;
@@ -161,6 +165,7 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   WireResult r;
   r.counter = counter;
   if (counter == 0) return withCounter(r, WireStatus::kBadField, WireField::kFrameCounter);
+  if (static_cast<Party>(s) != senderOf(telemetry)) return withCounter(r, WireStatus::kBadField, WireField::kSender);
   if (to >= protocol::kPartyCount || to == s) return withCounter(r, WireStatus::kBadField, WireField::kRecipient);
   if (static_cast<Party>(to) != self) return withCounter(r, WireStatus::kWrongRecipient);
 

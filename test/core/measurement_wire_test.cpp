@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // The measurement frames (include/mobidock/comms/measurement_wire.hpp): the TAUV's telemetry
 // (0x40) and the SV's USBL fix (0x41).
-#include "mobidock/comms/measurement_wire.hpp"
-#include "mobidock/comms/wire.hpp"
-#include "mobidock/geo/frames.hpp"
+#include "measurement_fixtures.hpp"
+#include "wire_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
 #include <array>
+#include <tuple>
 
 namespace mobidock::comms {
 namespace {
@@ -74,6 +74,39 @@ TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
   fix.geodetic.latitude_deg = 91.0;
   EXPECT_EQ(encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size()).field,
             WireField::kFixLatitude);
+}
+
+// A kind belongs to one sender: telemetry is the TAUV's own navigation, a USBL fix the SV's.
+// Another vessel's key-holding software cannot pass one off as the other (docs/comms.md).
+TEST(MeasurementWire, KindIsTiedToItsSender) {
+  const WireKey keys[] = {{9, test::keyBytes(0)}};
+  std::array<std::uint8_t, kMaxFrameBytes> buf{};
+  const estimation::Measurement tel = test::sampleTelemetry(), fix = test::sampleFix();
+  WireResult w = encodeMeasurementFrame(tel, Party::kSv, Party::kDs, 1, 9, keys[0].key, buf.data(), buf.size());
+  EXPECT_EQ(w.status, WireStatus::kBadField);
+  EXPECT_EQ(w.field, WireField::kSender);
+  w = encodeMeasurementFrame(fix, Party::kTauv, Party::kDs, 1, 9, keys[0].key, buf.data(), buf.size());
+  EXPECT_EQ(w.status, WireStatus::kBadField);
+  EXPECT_EQ(w.field, WireField::kSender);
+  w = encodeMeasurementFrame(fix, Party::kDs, Party::kTauv, 1, 9, keys[0].key, buf.data(), buf.size());
+  EXPECT_EQ(w.field, WireField::kSender);
+  // Authentic frames (re-tagged with the key) whose sender byte (offset 3) is not the kind's.
+  estimation::Measurement d;
+  Party sender = Party::kCount;
+  for (const auto& [m, from, other] :
+       {std::tuple{tel, Party::kTauv, Party::kSv}, std::tuple{fix, Party::kSv, Party::kTauv}}) {
+    w = encodeMeasurementFrame(m, from, Party::kDs, 5, 9, keys[0].key, buf.data(), buf.size());
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender).ok());
+    EXPECT_EQ(sender, from);
+    buf[3] = static_cast<std::uint8_t>(other);
+    test::retag(buf.data(), w.bytes, keys[0].key);
+    const WireResult r = decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender);
+    EXPECT_EQ(r.status, WireStatus::kBadField);
+    EXPECT_EQ(r.field, WireField::kSender);
+    EXPECT_EQ(r.counter, 5u);
+    EXPECT_EQ(sender, from);  // untouched on failure
+  }
 }
 
 }  // namespace

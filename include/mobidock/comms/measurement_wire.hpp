@@ -49,7 +49,10 @@ constexpr bool isMeasurementFrame(const std::uint8_t* in, std::size_t n) noexcep
 }
 
 /// A frame for `m` (kind kTelemetry or kUsblGeographic) from `sender` to `recipient`, with the
-/// given counter (> 0) and key. kBadType for another kind; kBadField naming the field that
+/// given counter (> 0) and key. Each kind has one sender: telemetry only the TAUV, a USBL fix
+/// only the SV (else kBadField, WireField::kSender; the decoder refuses such a frame the same
+/// way after its tag check, so the router counts it as rejected, bad_field). kBadType for
+/// another kind; kBadField naming the field that
 /// cannot be represented (stamp, latitude, longitude, altitude, orientation, a velocity, a
 /// sigma beyond its u16).
 WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
