@@ -20,7 +20,7 @@ constexpr double kLatLonScale = 1e7;      // [1/deg]
 constexpr double kMmScale = 1000.0;       // [1/m], [1/(m/s)]
 constexpr double kCmScale = 100.0;        // [1/m]: position sigmas, up to 655.35 m
 constexpr double kQuatScale = 32767.0;    // [-]
-constexpr double kAngleSigmaScale = 1e5;  // [1/rad]
+constexpr double kAngleSigmaScale = 1e4;  // [1/rad]: angle sigmas, up to 6.5535 rad (> 2 pi)
 
 WireResult fail(WireStatus s, WireField f = WireField::kNone) noexcept {
   WireResult r;
@@ -53,6 +53,19 @@ std::uint32_t get32(const std::uint8_t*& p) noexcept {
 bool quantize(double x, double scale, double lo, double hi, std::int64_t& raw) noexcept {
   const double q = std::round(x * scale);
   if (!(q >= lo && q <= hi)) return false;
+  raw = static_cast<std::int64_t>(q);
+  return true;
+}
+
+/// A sigma: rounded up to the next step (never sent smaller than stated: the DS must not be
+/// told a sensor is better than it is), within 1e-6 of a step taken as on it (so a decoded
+/// sigma re-encodes to itself); a positive sigma is at least one step; 0 stays 0. In [0,
+/// 65535] steps (NaN fails).
+bool quantizeSigma(double x, double scale, std::int64_t& raw) noexcept {
+  if (!(x >= 0.0)) return false;
+  double q = std::ceil(x * scale - 1e-6);
+  if (x > 0.0 && q < 1.0) q = 1.0;
+  if (!(q >= 0.0 && q <= 65535.0)) return false;
   raw = static_cast<std::int64_t>(q);
   return true;
 }
@@ -93,7 +106,7 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     return fail(WireStatus::kBadField, WireField::kFixLongitude);
   if (!quantize(m.geodetic.altitude_m, kMmScale, -2147483648.0, 2147483647.0, alt))
     return fail(WireStatus::kBadField, WireField::kTauvDepth);
-  if (!quantize(m.position_sigma_m, kCmScale, 0.0, 65535.0, pos_sigma))
+  if (!quantizeSigma(m.position_sigma_m, kCmScale, pos_sigma))
     return fail(WireStatus::kBadField, WireField::kFixSigma);
   std::int64_t q[4] = {0, 0, 0, 0}, v[3] = {0, 0, 0}, vel_sigma = 0, ang_sigma = 0;
   if (telemetry) {
@@ -105,8 +118,8 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     for (int i = 0; i < 3; ++i)
       if (!quantize(m.velocity[i], kMmScale, -32768.0, 32767.0, v[i]))
         return fail(WireStatus::kBadField, WireField::kTauvSpeed);
-    if (!quantize(m.velocity_sigma_mps, kMmScale, 0.0, 65535.0, vel_sigma) ||
-        !quantize(m.angle_sigma_rad, kAngleSigmaScale, 0.0, 65535.0, ang_sigma))
+    if (!quantizeSigma(m.velocity_sigma_mps, kMmScale, vel_sigma) ||
+        !quantizeSigma(m.angle_sigma_rad, kAngleSigmaScale, ang_sigma))
       return fail(WireStatus::kBadField, WireField::kFixSigma);
   }
 

@@ -109,5 +109,165 @@ TEST(MeasurementWire, KindIsTiedToItsSender) {
   }
 }
 
+/// Encodes `m` (from the kind's sender to the DS) and returns the result; `d` is the decoded
+/// measurement when the encoding succeeded.
+WireResult roundTrip(const estimation::Measurement& m, estimation::Measurement& d) {
+  const WireKey keys[] = {{9, test::keyBytes(0)}};
+  std::array<std::uint8_t, kMaxFrameBytes> buf{};
+  const Party from = m.kind == estimation::MeasurementKind::kTelemetry ? Party::kTauv : Party::kSv;
+  const WireResult w = encodeMeasurementFrame(m, from, Party::kDs, 3, 9, keys[0].key, buf.data(), buf.size());
+  if (!w.ok()) return w;
+  Party sender = Party::kCount;
+  const WireResult r = decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender);
+  EXPECT_TRUE(r.ok()) << toString(r.status) << " " << toString(r.field);
+  EXPECT_EQ(sender, from);
+  return r;
+}
+
+// The SV's fix: latitude (south, negative), longitude, altitude and sigma after decoding,
+// each within half its step (1e-7 deg, 1 mm) and the sigma exact (on its 1 cm grid).
+TEST(MeasurementWire, FixRoundTripSouthWest) {
+  estimation::Measurement fix = test::sampleFix(), d;
+  fix.geodetic = {-33.85678912, -151.21234567, -35.4321};
+  ASSERT_TRUE(roundTrip(fix, d).ok());
+  EXPECT_EQ(d.kind, estimation::MeasurementKind::kUsblGeographic);
+  EXPECT_EQ(d.t_valid_s, 5.0);
+  EXPECT_NEAR(d.geodetic.latitude_deg, -33.8567891, 0.5e-7 + 1e-12);
+  EXPECT_NEAR(d.geodetic.longitude_deg, -151.2123457, 0.5e-7 + 1e-12);
+  EXPECT_NEAR(d.geodetic.altitude_m, -35.432, 0.5e-3 + 1e-12);
+  EXPECT_EQ(d.position_sigma_m, 15.5);
+}
+
+// Every field refuses NaN and infinity, naming the field (the encoder's WireField).
+TEST(MeasurementWire, NonFiniteFieldsAreNamed) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  estimation::Measurement d;
+  using F = WireField;
+  using Setter = void (*)(estimation::Measurement&, double);
+  const std::tuple<const char*, Setter, F> cases[] = {
+      {"t_valid", [](estimation::Measurement& m, double v) { m.t_valid_s = v; }, F::kStamp},
+      {"latitude", [](estimation::Measurement& m, double v) { m.geodetic.latitude_deg = v; }, F::kFixLatitude},
+      {"longitude", [](estimation::Measurement& m, double v) { m.geodetic.longitude_deg = v; }, F::kFixLongitude},
+      {"altitude", [](estimation::Measurement& m, double v) { m.geodetic.altitude_m = v; }, F::kTauvDepth},
+      {"quat w", [](estimation::Measurement& m, double v) { m.pose.orientation.w() = v; }, F::kFixOrientation},
+      {"quat z", [](estimation::Measurement& m, double v) { m.pose.orientation.z() = v; }, F::kFixOrientation},
+      {"velocity x", [](estimation::Measurement& m, double v) { m.velocity.x() = v; }, F::kTauvSpeed},
+      {"velocity y", [](estimation::Measurement& m, double v) { m.velocity.y() = v; }, F::kTauvSpeed},
+      {"velocity z", [](estimation::Measurement& m, double v) { m.velocity.z() = v; }, F::kTauvSpeed},
+      {"position sigma", [](estimation::Measurement& m, double v) { m.position_sigma_m = v; }, F::kFixSigma},
+      {"velocity sigma", [](estimation::Measurement& m, double v) { m.velocity_sigma_mps = v; }, F::kFixSigma},
+      {"angle sigma", [](estimation::Measurement& m, double v) { m.angle_sigma_rad = v; }, F::kFixSigma},
+  };
+  for (const auto& [name, set, field] : cases) {
+    for (double v : {nan, inf, -inf}) {
+      estimation::Measurement m = test::sampleTelemetry();
+      set(m, v);
+      const WireResult r = roundTrip(m, d);
+      EXPECT_EQ(r.status, WireStatus::kBadField) << name << " = " << v;
+      EXPECT_EQ(r.field, field) << name << " = " << v;
+    }
+  }
+}
+
+// The limits of each field, by hand from its encoding (measurement_wire.hpp): the last value
+// that fits is carried, the next one is refused and named.
+TEST(MeasurementWire, FieldLimits) {
+  estimation::Measurement d;
+  const auto field = [&](void (*set)(estimation::Measurement&, double), double v) {
+    estimation::Measurement m = test::sampleTelemetry();
+    set(m, v);
+    const WireResult r = roundTrip(m, d);
+    return r.ok() ? WireField::kNone : r.field;
+  };
+  const auto stamp = [](estimation::Measurement& m, double v) { m.t_valid_s = v; };
+  EXPECT_EQ(field(stamp, 0.0), WireField::kNone);
+  EXPECT_EQ(d.t_valid_s, 0.0);
+  EXPECT_EQ(field(stamp, 4294967.295), WireField::kNone);  // u32 ms: 2^32 - 1 ms
+  EXPECT_EQ(d.t_valid_s, 4294967.295);
+  EXPECT_EQ(field(stamp, -0.001), WireField::kStamp);
+  EXPECT_EQ(field(stamp, 4294967.296), WireField::kStamp);
+  const auto vx = [](estimation::Measurement& m, double v) { m.velocity.x() = v; };
+  EXPECT_EQ(field(vx, -32.768), WireField::kNone);  // i16 mm/s: -32768 .. 32767
+  EXPECT_EQ(d.velocity.x(), -32.768);
+  EXPECT_EQ(field(vx, 32.767), WireField::kNone);
+  EXPECT_EQ(d.velocity.x(), 32.767);
+  EXPECT_EQ(field(vx, 32.768), WireField::kTauvSpeed);
+  EXPECT_EQ(field(vx, -32.769), WireField::kTauvSpeed);
+  const auto lon = [](estimation::Measurement& m, double v) { m.geodetic.longitude_deg = v; };
+  EXPECT_EQ(field(lon, 180.0), WireField::kNone);
+  EXPECT_EQ(d.geodetic.longitude_deg, 180.0);
+  EXPECT_EQ(field(lon, -180.0), WireField::kNone);
+  EXPECT_EQ(field(lon, 180.0000001), WireField::kFixLongitude);
+  EXPECT_EQ(field(lon, -180.0000001), WireField::kFixLongitude);
+  const auto lat = [](estimation::Measurement& m, double v) { m.geodetic.latitude_deg = v; };
+  EXPECT_EQ(field(lat, -90.0), WireField::kNone);
+  EXPECT_EQ(field(lat, 90.0000001), WireField::kFixLatitude);
+  EXPECT_EQ(field(lat, -90.0000001), WireField::kFixLatitude);
+  const auto quat = [](estimation::Measurement& m, double v) { m.pose.orientation = geo::Quat(v, v, v, v); };
+  EXPECT_EQ(field(quat, 0.0), WireField::kFixOrientation);  // a zero quaternion is no orientation
+  EXPECT_EQ(field(quat, 2.0), WireField::kNone);            // any other length is normalised
+  EXPECT_NEAR(d.pose.orientation.w(), 0.5, 1.0 / 32767);
+  // Sigmas: u16 at 1 cm, 1 mm/s and 1e-4 rad; the largest carried, one step more refused.
+  const auto ps = [](estimation::Measurement& m, double v) { m.position_sigma_m = v; };
+  const auto vs = [](estimation::Measurement& m, double v) { m.velocity_sigma_mps = v; };
+  const auto as = [](estimation::Measurement& m, double v) { m.angle_sigma_rad = v; };
+  EXPECT_EQ(field(ps, 655.35), WireField::kNone);
+  EXPECT_EQ(d.position_sigma_m, 655.35);
+  EXPECT_EQ(field(ps, 655.36), WireField::kFixSigma);
+  EXPECT_EQ(field(vs, 65.535), WireField::kNone);
+  EXPECT_EQ(d.velocity_sigma_mps, 65.535);
+  EXPECT_EQ(field(vs, 65.536), WireField::kFixSigma);
+  EXPECT_EQ(field(as, 6.5535), WireField::kNone);  // beyond 2 pi: a heading sigma of any size
+  EXPECT_NEAR(d.angle_sigma_rad, 6.5535, 1e-12);
+  EXPECT_EQ(field(as, 6.5536), WireField::kFixSigma);
+  EXPECT_EQ(field(as, 1.0), WireField::kNone);  // a poor heading (> 0.655 rad) is still sent
+  EXPECT_NEAR(d.angle_sigma_rad, 1.0, 1e-12);
+  EXPECT_EQ(field(ps, -0.01), WireField::kFixSigma);
+}
+
+// A sigma is rounded up to its step, never down: the DS is never told the sensor is better
+// than it says. 0 (a perfect sensor) stays 0; a value on the grid is carried exactly.
+TEST(MeasurementWire, SigmasRoundUp) {
+  estimation::Measurement m = test::sampleTelemetry(), d;
+  m.position_sigma_m = 0.501;
+  m.velocity_sigma_mps = 0.0201;
+  m.angle_sigma_rad = 0.00501;
+  ASSERT_TRUE(roundTrip(m, d).ok());
+  EXPECT_NEAR(d.position_sigma_m, 0.51, 1e-12);
+  EXPECT_NEAR(d.velocity_sigma_mps, 0.021, 1e-12);
+  EXPECT_NEAR(d.angle_sigma_rad, 0.0051, 1e-12);
+  m.position_sigma_m = 1e-9;
+  m.velocity_sigma_mps = 1e-9;
+  m.angle_sigma_rad = 1e-9;
+  ASSERT_TRUE(roundTrip(m, d).ok());
+  EXPECT_NEAR(d.position_sigma_m, 0.01, 1e-12);  // one step, not 0
+  EXPECT_NEAR(d.velocity_sigma_mps, 0.001, 1e-12);
+  EXPECT_NEAR(d.angle_sigma_rad, 1e-4, 1e-12);
+  m.position_sigma_m = m.velocity_sigma_mps = m.angle_sigma_rad = 0.0;
+  ASSERT_TRUE(roundTrip(m, d).ok());
+  EXPECT_EQ(d.position_sigma_m, 0.0);
+  EXPECT_EQ(d.velocity_sigma_mps, 0.0);
+  EXPECT_EQ(d.angle_sigma_rad, 0.0);
+  for (double v : {0.5, 0.02, 0.07, 0.29, 1.15, 15.5}) {  // on the grid: carried exactly
+    m.position_sigma_m = v;
+    ASSERT_TRUE(roundTrip(m, d).ok());
+    EXPECT_EQ(d.position_sigma_m, v);
+  }
+}
+
+// decodeMeasurementFrame refuses a protocol frame (a heartbeat, sealed with the same key).
+TEST(MeasurementWire, ProtocolFrameIsNotAMeasurement) {
+  const WireKey keys[] = {{9, test::keyBytes(0)}};
+  std::array<std::uint8_t, kMaxFrameBytes> buf{};
+  const protocol::Message hb = test::sample(protocol::MsgType::kHeartbeat, Party::kTauv);
+  const WireResult w = encodeFrame(hb, Party::kDs, 1, 9, keys[0].key, buf.data(), buf.size());
+  ASSERT_TRUE(w.ok());
+  estimation::Measurement d;
+  Party sender = Party::kCount;
+  EXPECT_FALSE(isMeasurementFrame(buf.data(), w.bytes));
+  EXPECT_EQ(decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender).status, WireStatus::kBadType);
+  EXPECT_EQ(sender, Party::kCount);
+}
+
 }  // namespace
 }  // namespace mobidock::comms

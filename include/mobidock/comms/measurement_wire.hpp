@@ -16,8 +16,10 @@
 ///   telemetry (type 0x40), body 36 bytes, frame 64 bytes (one acoustic frame):
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg] (about 11 mm, as MAVLink's
 ///     GLOBAL_POSITION_INT); altitude i32 [mm]; orientation quaternion w, x, y, z i16
-///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [cm]; velocity_sigma u16
-///     [mm/s]; angle_sigma u16 [1e-5 rad] (a sigma of 0, a perfect sensor, is carried as 0)
+///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [cm] (up to 655.35 m);
+///     velocity_sigma u16 [mm/s] (up to 65.535 m/s); angle_sigma u16 [1e-4 rad] (up to
+///     6.5535 rad, beyond 2 pi). Sigmas are rounded up to their step, never down, and a
+///     positive sigma is at least one step; a sigma of 0 (a perfect sensor) is carried as 0
 ///   usbl fix (type 0x41), body 18 bytes, frame 46 bytes:
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg]; altitude i32 [mm];
 ///     position_sigma u16 [cm]
