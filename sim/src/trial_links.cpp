@@ -40,6 +40,7 @@ Status TrialLinks::configure(const LinksScenario& s, std::uint64_t seed) {
   last_telemetry_size_ = 0;
   last_telemetry_link_ = LinkKind::kCount;
   counts_ = {};
+  injected_per_link_ = {};
   return Status::ok();
 }
 
@@ -80,7 +81,7 @@ bool TrialLinks::route(Party from, Party to, const std::uint8_t* frame, std::siz
 bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) noexcept {
   const double rate = telemetryRateHz();
   if (!(rate > 0.0)) {
-    ++counts_.no_link;  // no link to the DS at all: nothing to send on
+    ++counts_.telemetry_no_link;  // no link to the DS at all: nothing to send on
     return false;
   }
   if (m.t_valid_s + 1e-6 < next_telemetry_s_) return false;  // not due at this link's rate
@@ -88,7 +89,7 @@ bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) no
       comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, nextCounter(Party::kTauv, Party::kDs), key_.id,
                                     key_.key, frame_.data(), frame_.size());
   if (!w.ok()) {
-    ++counts_.refused;
+    ++counts_.encode_failed;
     return false;
   }
   next_telemetry_s_ = m.t_valid_s + 1.0 / rate;
@@ -102,7 +103,7 @@ bool TrialLinks::sendFix(const estimation::Measurement& m, double t_s) noexcept 
   const comms::WireResult w = comms::encodeMeasurementFrame(
       m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs), key_.id, key_.key, frame_.data(), frame_.size());
   if (!w.ok()) {
-    ++counts_.refused;
+    ++counts_.encode_failed;
     return false;
   }
   ++counts_.fixes_sent;
@@ -117,7 +118,7 @@ void TrialLinks::sendProtocol(const protocol::Outgoing& o, double t_s) noexcept 
     const comms::WireResult w =
         comms::encodeFrame(o.message, to, nextCounter(from, to), key_.id, key_.key, frame_.data(), frame_.size());
     if (!w.ok()) {
-      ++counts_.refused;
+      ++counts_.encode_failed;
       continue;
     }
     ++counts_.protocol_sent;
@@ -168,7 +169,10 @@ comms::LinkSendStatus TrialLinks::inject(LinkKind kind, Party from, Party to, co
   comms::Link* l = set_.find(kind, from, to);
   if (l == nullptr) return comms::LinkSendStatus::kNotAnEnd;
   const comms::LinkSendStatus s = l->send(from, bytes, n, TrafficClass::kTelemetry, now_s_, geometry_);
-  if (s == comms::LinkSendStatus::kQueued) ++counts_.injected;
+  if (s == comms::LinkSendStatus::kQueued) {
+    ++counts_.injected;
+    ++injected_per_link_[idx(kind)];
+  }
   return s;
 }
 
@@ -179,9 +183,9 @@ std::size_t TrialLinks::protocolInFlight() const noexcept {
     for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
       if (!l.isEnd(static_cast<Party>(p))) continue;
       const auto from = static_cast<Party>(p);
-      n += l.queuedCount(from);
-      for (std::size_t i = 0; i < l.inFlightCount(from); ++i) {
-        const comms::LinkFrame* f = l.inFlight(from, i);
+      n += l.queuedCount(from) + l.droppedCount(from);
+      for (std::size_t j = 0; j < l.inFlightCount(from); ++j) {
+        const comms::LinkFrame* f = l.inFlight(from, j);
         n += f != nullptr && f->cls == TrafficClass::kProtocol ? 1 : 0;
       }
     }
@@ -201,17 +205,25 @@ TransportResult TrialLinks::result() const noexcept {
       u.delivered_bytes += st.per_link[k].rx_bytes;
       u.rejected_messages += st.per_link[k].rx_rejected;
       u.rejected_bytes += st.per_link[k].rx_rejected_bytes;
+      u.discarded_messages += st.per_link[k].rx_discarded;
     }
     out.duplicates += st.duplicates;
     out.stale += st.stale;
     out.rejected += st.rejected;
+    out.wrong_sender += st.wrong_sender;
+    out.bad_time += st.bad_time;
+    out.time_backwards += st.time_backwards;
   }
+  for (std::size_t k = 0; k < comms::kLinkKindCount; ++k) out.per_link[k].injected_messages = injected_per_link_[k];
   for (std::size_t i = 0; i < comms::LinkSet::kLinks; ++i) {
     const comms::Link& l = set_.link(i);
     for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
       if (!l.isEnd(static_cast<Party>(p))) continue;
-      const comms::LinkCounters& c = l.counters(static_cast<Party>(p));
-      out.per_link[idx(l.kind())].dropped_messages += c.lost_messages + c.dropped_messages + c.evicted_messages;
+      const auto from = static_cast<Party>(p);
+      const comms::LinkCounters& c = l.counters(from);
+      LinkUse& u = out.per_link[idx(l.kind())];
+      u.dropped_messages += c.lost_messages + c.dropped_messages + c.evicted_messages;
+      u.in_flight_at_end += l.queuedCount(from) + l.inFlightCount(from);
     }
   }
   return out;

@@ -18,10 +18,30 @@ namespace mobidock::sim {
 Status TrialRecorder::open(const std::string& csv_path, double log_dt_s) {
   log_dt_ = log_dt_s;
   next_ = 0.0;
-  status_ = csv_.open(csv_path, {"t_s", "distance_m", "metric_m", "rel_speed_mps", "attitude_err_rad", "law_weight", "wayline", "law",
-                                 "ds_x", "ds_y", "ds_z", "tauv_x", "tauv_y", "tauv_z", "cmd_ax", "cmd_ay", "cmd_az", "thrust_fraction",
-                                 "contact", "guidance_status", "telemetry_link", "telemetry_rate_hz",
-                                 "telemetry_delivered", "frames_rejected"});
+  status_ = csv_.open(csv_path, {"t_s",
+                                 "distance_m",
+                                 "metric_m",
+                                 "rel_speed_mps",
+                                 "attitude_err_rad",
+                                 "law_weight",
+                                 "wayline",
+                                 "law",
+                                 "ds_x",
+                                 "ds_y",
+                                 "ds_z",
+                                 "tauv_x",
+                                 "tauv_y",
+                                 "tauv_z",
+                                 "cmd_ax",
+                                 "cmd_ay",
+                                 "cmd_az",
+                                 "thrust_fraction",
+                                 "contact",
+                                 "guidance_status",
+                                 "telemetry_link",
+                                 "telemetry_rate_hz",
+                                 "telemetry_delivered",
+                                 "frames_rejected"});
   return status_;
 }
 
@@ -31,10 +51,10 @@ void TrialRecorder::record(const TrialSample& s, bool last) {
   const auto& g = s.guidance;
   row_ = {s.t_s, s.error.position_m, s.error.metric_m, s.error.rel_speed_mps, s.error.attitude_rad, g.weight,
           static_cast<double>(g.active_wayline), static_cast<double>(static_cast<int>(g.dominant_law)),
-          s.ds.pose.position.x(), s.ds.pose.position.y(), s.ds.pose.position.z(),
-          s.tauv.pose.position.x(), s.tauv.pose.position.y(), s.tauv.pose.position.z(),
-          g.command.linear_acc.x(), g.command.linear_acc.y(), g.command.linear_acc.z(), s.max_thrust_fraction,
-          s.contact ? 1.0 : 0.0, static_cast<double>(static_cast<int>(g.status)),
+          s.ds.pose.position.x(), s.ds.pose.position.y(), s.ds.pose.position.z(), s.tauv.pose.position.x(),
+          s.tauv.pose.position.y(), s.tauv.pose.position.z(), g.command.linear_acc.x(), g.command.linear_acc.y(),
+          g.command.linear_acc.z(), s.max_thrust_fraction, s.contact ? 1.0 : 0.0,
+          static_cast<double>(static_cast<int>(g.status)),
           // The link code (comms::LinkKind: 0 acoustic, 1 optical, 2 tether, 3 inductive; -1 none yet).
           s.telemetry_link == comms::LinkKind::kCount ? -1.0 : static_cast<double>(static_cast<int>(s.telemetry_link)),
           s.telemetry_rate_hz, static_cast<double>(s.telemetry_delivered), static_cast<double>(s.frames_rejected)};
@@ -104,6 +124,9 @@ io::JsonSummary linksJson(const TransportResult& t) {
     l.set("dropped_messages", u.dropped_messages);
     l.set("rejected_messages", u.rejected_messages);
     l.set("rejected_bytes", u.rejected_bytes);
+    l.set("discarded_messages", u.discarded_messages);
+    l.set("injected_messages", u.injected_messages);
+    l.set("in_flight_at_end", u.in_flight_at_end);
     j.setObject(comms::kLinkKindNames[k], l);
   }
   j.set("telemetry_sent", t.telemetry_sent);
@@ -113,7 +136,12 @@ io::JsonSummary linksJson(const TransportResult& t) {
   j.set("protocol_sent", t.protocol_sent);
   j.set("protocol_delivered", t.protocol_delivered);
   j.set("no_link", t.no_link);
+  j.set("telemetry_no_link", t.telemetry_no_link);
   j.set("refused", t.refused);
+  j.set("encode_failed", t.encode_failed);
+  j.set("wrong_sender", t.wrong_sender);
+  j.set("bad_time", t.bad_time);
+  j.set("time_backwards", t.time_backwards);
   j.set("duplicates", t.duplicates);
   j.set("stale", t.stale);
   j.set("rejected", t.rejected);
@@ -194,18 +222,20 @@ io::JsonSummary summaryJson(const TrialResult& r, double wall_s) {
 
 std::string oneLine(const TrialResult& r, double wall_s) {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%s [%s, seed %llu, odometry %s]: %s after %.1f s sim (%.3f s wall, %.0fx real time), terminal error %.3g m, "
-                "contact speed %.3g m/s%s%s",
-                r.scenario.c_str(), r.guidance.c_str(), static_cast<unsigned long long>(r.seed), r.odometry.c_str(),
-                toString(r.outcome), r.sim_time_s, wall_s, wall_s > 0 ? r.sim_time_s / wall_s : 0.0, r.terminal_error_m,
-                r.contact_speed_mps, r.reason.empty() ? "" : " - ", r.reason.c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "%s [%s, seed %llu, odometry %s]: %s after %.1f s sim (%.3f s wall, %.0fx real time), terminal error %.3g m, "
+      "contact speed %.3g m/s%s%s",
+      r.scenario.c_str(), r.guidance.c_str(), static_cast<unsigned long long>(r.seed), r.odometry.c_str(),
+      toString(r.outcome), r.sim_time_s, wall_s, wall_s > 0 ? r.sim_time_s / wall_s : 0.0, r.terminal_error_m,
+      r.contact_speed_mps, r.reason.empty() ? "" : " - ", r.reason.c_str());
   return buf;
 }
 
 Status runProgram(const std::vector<std::string>& argv) {
   if (argv.empty() || argv[0].empty() || argv[0].front() != '/')
-    return Status::invalid("runProgram: the program must be an absolute path, got '" + (argv.empty() ? "" : argv[0]) + "'");
+    return Status::invalid("runProgram: the program must be an absolute path, got '" + (argv.empty() ? "" : argv[0]) +
+                           "'");
   std::vector<char*> args;
   args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -224,7 +254,8 @@ Status runProgram(const std::vector<std::string>& argv) {
     if (WEXITSTATUS(wstatus) == 0) return Status::ok();
     return Status(StatusCode::kIoError, argv[0] + " exited with status " + std::to_string(WEXITSTATUS(wstatus)));
   }
-  if (WIFSIGNALED(wstatus)) return Status(StatusCode::kIoError, argv[0] + " was killed by signal " + std::to_string(WTERMSIG(wstatus)));
+  if (WIFSIGNALED(wstatus))
+    return Status(StatusCode::kIoError, argv[0] + " was killed by signal " + std::to_string(WTERMSIG(wstatus)));
   return Status(StatusCode::kIoError, argv[0] + " ended abnormally");
 }
 
@@ -241,7 +272,8 @@ std::vector<std::string> plotCommand(const std::string& data_dir, const std::str
 }
 
 Status plotTrial(const std::string& data_dir, const std::string& out_dir) {
-  if (Status s = runProgram(plotCommand(data_dir, out_dir)); !s) return Status(s.code(), "plotting failed (" + s.message() + ")");
+  if (Status s = runProgram(plotCommand(data_dir, out_dir)); !s)
+    return Status(s.code(), "plotting failed (" + s.message() + ")");
   return Status::ok();
 }
 

@@ -254,12 +254,14 @@ bool LinkRouter::poll(double t_s, const LinkGeometry& g, RoutedFrame& out) noexc
       }
       if (sender != l->other(self)) {
         ++stats_.wrong_sender;
+        ++stats_.per_link[static_cast<std::size_t>(l->kind())].rx_discarded;
         continue;
       }
       ReplayWindow& win = windows_[static_cast<std::size_t>(sender)];
       const WireStatus seen = win.check(w.counter);
       if (seen != WireStatus::kOk) {
         ++(seen == WireStatus::kReplay ? stats_.duplicates : stats_.stale);
+        ++stats_.per_link[static_cast<std::size_t>(l->kind())].rx_discarded;
         continue;
       }
       win.commit(w.counter);

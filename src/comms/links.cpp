@@ -555,6 +555,13 @@ std::size_t Link::queuedCount(Party from) const noexcept {
   return n;
 }
 
+std::size_t Link::droppedCount(Party from) const noexcept {
+  if (!isEnd(from)) return 0;
+  std::size_t n = 0;
+  for (const Slot& s : dirs_[dirFrom(from)].slots) n += s.state == SlotState::kDropped ? 1 : 0;
+  return n;
+}
+
 // ---- LinkSet -------------------------------------------------------------------------------
 
 Status LinkSet::configure(const LinksParams& p, std::uint64_t seed) {

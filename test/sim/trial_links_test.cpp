@@ -269,6 +269,67 @@ TEST(TrialLinks, AForgedCancelIsRejectedAndTheDsDocks) {
                                   r.links.per_link[k(LinkKind::kAcoustic)].rejected_messages + 10u);
 }
 
+// Every frame a router or inject() put on a link is accounted for once at the end of
+// protocol/open_water.yaml: sent + injected = delivered + rejected + discarded + dropped +
+// in flight at the end, per link; and the new totals add up.
+TEST(TrialLinks, EveryFrameOnALinkIsAccountedFor) {
+  Trial trial(loadScenario(kDir + "protocol/open_water.yaml"), TrialOptions{});
+  while (trial.step()) {
+  }
+  const TransportResult& t = trial.result().links;
+  std::uint64_t sent = 0;
+  for (std::size_t i = 0; i < comms::kLinkKindCount; ++i) {
+    const LinkUse& u = t.per_link[i];
+    EXPECT_EQ(u.sent_messages + u.injected_messages, u.delivered_messages + u.rejected_messages + u.discarded_messages +
+                                                         u.dropped_messages + u.in_flight_at_end)
+        << comms::kLinkKindNames[i] << ": sent " << u.sent_messages << ", delivered " << u.delivered_messages
+        << ", dropped " << u.dropped_messages << ", discarded " << u.discarded_messages << ", in flight "
+        << u.in_flight_at_end;
+    sent += u.sent_messages;
+  }
+  EXPECT_GT(sent, 100u);
+  std::uint64_t discarded = 0;
+  for (const LinkUse& u : t.per_link) discarded += u.discarded_messages;
+  EXPECT_EQ(discarded, t.duplicates + t.stale + t.wrong_sender);
+  EXPECT_EQ(t.encode_failed, 0u);
+  EXPECT_EQ(t.bad_time + t.time_backwards, 0u);
+  EXPECT_EQ(t.wrong_sender, 0u);
+}
+
+// A protocol frame dropped in flight when every link went down is held for its re-send:
+// protocolInFlight() counts it until a link is back and the router has sent it again.
+TEST(TrialLinks, ProtocolInFlightCountsAFrameHeldAsDropped) {
+  LinksScenario s;
+  s.outages.push_back(LinkOutage{LinkKind::kCount, 0.2, 10.0});
+  TrialLinks links;
+  ASSERT_TRUE(links.configure(s, 7));
+  const Vec3 ds(0.0, 0.0, -10.0), tauv(300.0, 0.0, -10.0), sv(0.0, 0.0, 0.0);  // acoustic only
+  (void)links.update(0.0, ds, tauv, sv, false);
+  protocol::Outgoing o;
+  o.message.header.sender = Party::kDs;
+  o.message.header.seq = 1;
+  o.message.body = protocol::Heartbeat{};
+  o.to_mask = 1u << static_cast<unsigned>(Party::kTauv);
+  links.sendProtocol(o, 0.0);
+  EXPECT_EQ(links.protocolInFlight(), 1u);  // under way: 300 m at 1500 m/s alone is 0.2 s
+  TrialDelivery d;
+  (void)links.update(0.5, ds, tauv, sv, false);
+  EXPECT_FALSE(links.next(Party::kTauv, 0.5, d));  // the acoustic link is down: the frame is dropped
+  EXPECT_EQ(links.result().per_link[k(LinkKind::kAcoustic)].dropped_messages, 1u);
+  EXPECT_EQ(links.protocolInFlight(), 1u);  // held for its re-send, not gone
+  (void)links.update(10.5, ds, tauv, sv, false);
+  EXPECT_FALSE(links.next(Party::kDs, 10.5, d));  // the DS's router sends it again
+  EXPECT_EQ(links.router(Party::kDs).stats().resent, 1u);
+  EXPECT_EQ(links.protocolInFlight(), 1u);
+  bool delivered = false;
+  for (double t = 10.6; t < 14.0 && !delivered; t += 0.1) {
+    (void)links.update(t, ds, tauv, sv, false);
+    delivered = links.next(Party::kTauv, t, d);
+  }
+  EXPECT_TRUE(delivered);
+  EXPECT_EQ(links.protocolInFlight(), 0u);
+}
+
 std::string loadError(const std::string& yaml) {
   try {
     (void)parseScenario(yaml, "t.yaml");

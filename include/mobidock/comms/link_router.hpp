@@ -17,7 +17,8 @@
 ///   noticed the drop first; each keeps its first sent_s.
 /// - Times follow the links' rule (links.hpp, kLinkMaxTimeS): a refused time is counted and
 ///   changes nothing.
-/// - poll() authenticates each frame (decodeFrame with the mission keys, addressed to this
+/// - poll() authenticates each frame (decodeFrame, or decodeMeasurementFrame for the
+///   measurement frames 0x40 and 0x41, with the mission keys, addressed to this
 ///   vessel: a frame for another vessel is rejected as kWrongRecipient) and then checks its
 ///   sender's frame counter against a wire ReplayWindow, so a frame that arrives over two
 ///   links reaches the application once, and a forged frame can never use up a counter.
@@ -69,6 +70,9 @@ struct RouterLinkCounters {
   std::uint64_t rx_bytes = 0;
   std::uint64_t rx_rejected = 0;  ///< arrived on this link and failed authentication or decoding
   std::uint64_t rx_rejected_bytes = 0;
+  /// Arrived on this link, authentic, but dropped: a duplicate, stale, or not from the
+  /// link's other end (RouterStats::duplicates, stale, wrong_sender, per link).
+  std::uint64_t rx_discarded = 0;
 };
 
 struct RouterStats {
@@ -130,9 +134,9 @@ class LinkRouter {
   std::array<Link*, protocol::kPartyCount> current_{};  ///< best link per peer at the last call
   std::array<ReplayWindow, protocol::kPartyCount> windows_{};
   RouterStats stats_{};
-  double last_s_ = 0.0;          ///< last accepted time [s]
-  LinkFrame scratch_{};          ///< a withdrawn or polled frame (members: no large stack frames)
-  protocol::Message message_{};  ///< decodeFrame's output, only its header is used
+  double last_s_ = 0.0;            ///< last accepted time [s]
+  LinkFrame scratch_{};            ///< a withdrawn or polled frame (members: no large stack frames)
+  protocol::Message message_{};    ///< decodeFrame's output, only its header is used
   estimation::Measurement fix_{};  ///< decodeMeasurementFrame's output, unused
 };
 

@@ -277,6 +277,9 @@ class Link {
   const LinkFrame* inFlight(protocol::Party from, std::size_t i) const noexcept;
   /// Frames from `from` queued, not started.
   std::size_t queuedCount(protocol::Party from) const noexcept;
+  /// Protocol frames from `from` the link dropped when it went down, held for the sender's
+  /// collectDropped (already counted in LinkCounters::dropped_messages).
+  std::size_t droppedCount(protocol::Party from) const noexcept;
 
   bool connects(protocol::Party x, protocol::Party y) const noexcept {
     return (x == a_ && y == b_) || (x == b_ && y == a_);

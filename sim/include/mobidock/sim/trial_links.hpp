@@ -22,11 +22,17 @@
 namespace mobidock::sim {
 
 /// Per link kind, over every vessel and every link of that kind (summary.json "links").
+/// Every frame put on a link is accounted for once: sent_messages + injected_messages =
+/// delivered_messages + rejected_messages + discarded_messages + dropped_messages +
+/// in_flight_at_end (TrialLinks.EveryFrameOnALinkIsAccountedFor).
 struct LinkUse {
   std::uint64_t sent_messages = 0, sent_bytes = 0;            ///< frames the routers put on it (re-sends included)
   std::uint64_t delivered_messages = 0, delivered_bytes = 0;  ///< authentic, new, handed to a vessel
   std::uint64_t dropped_messages = 0;  ///< lost (loss model), dropped in flight (went down), evicted
   std::uint64_t rejected_messages = 0, rejected_bytes = 0;  ///< failed authentication or decoding
+  std::uint64_t discarded_messages = 0;                     ///< authentic but a duplicate, stale or from the wrong end
+  std::uint64_t injected_messages = 0;                      ///< put on it by TrialLinks::inject (not by a router)
+  std::uint64_t in_flight_at_end = 0;                       ///< queued or under way when result() was called
 };
 
 /// What crossed the links in a trial.
@@ -38,8 +44,14 @@ struct TransportResult {
   std::uint64_t protocol_sent = 0, protocol_delivered = 0;  ///< message-recipient pairs
   std::uint64_t no_link = 0;           ///< sends that found no link up toward the recipient (out of reach, outage)
   std::uint64_t protocol_no_link = 0;  ///< of them, protocol frames
-  std::uint64_t refused = 0;           ///< sends a link refused (queue full, too large)
+  /// Telemetry the TAUV offered while it had no link to the DS at all: not sealed, not a
+  /// send (so neither in telemetry_sent nor in no_link).
+  std::uint64_t telemetry_no_link = 0;
+  std::uint64_t refused = 0;        ///< sends a link refused (queue full, too large)
+  std::uint64_t encode_failed = 0;  ///< frames the wire format could not seal (a field out of range)
   std::uint64_t duplicates = 0, stale = 0, rejected = 0;  ///< the routers' drops on receive
+  std::uint64_t wrong_sender = 0;                         ///< authentic frames not from the link's other end, dropped
+  std::uint64_t bad_time = 0, time_backwards = 0;         ///< the routers' refused times (send or poll)
   std::uint64_t injected = 0;                             ///< frames put on a link by inject()
 };
 
@@ -87,8 +99,9 @@ class TrialLinks {
     return last_telemetry_;
   }
 
-  /// Protocol frames under way on every link, and frames of any class still queued (0: no
-  /// protocol message left to deliver; telemetry in the air does not count).
+  /// Protocol frames under way on every link or held as dropped awaiting their re-send, and
+  /// frames of any class still queued (0: no protocol message left to deliver; telemetry in
+  /// the air does not count).
   std::size_t protocolInFlight() const noexcept;
   /// The link of the last telemetry frame delivered to the DS (kCount: none yet).
   comms::LinkKind lastTelemetryLink() const noexcept { return last_telemetry_link_; }
@@ -116,6 +129,7 @@ class TrialLinks {
   comms::RoutedFrame routed_{};
   comms::LinkKind last_telemetry_link_ = comms::LinkKind::kCount;
   TransportResult counts_{};
+  std::array<std::uint64_t, comms::kLinkKindCount> injected_per_link_{};
 };
 
 }  // namespace mobidock::sim
