@@ -330,6 +330,40 @@ TEST(TrialLinks, ProtocolInFlightCountsAFrameHeldAsDropped) {
   EXPECT_EQ(links.protocolInFlight(), 0u);
 }
 
+// A replay (Sec. IV-B: anyone with a modem can record and resend): the TAUV's last telemetry
+// frame, injected unchanged on the optical link (lossless here) ten times, is dropped by the
+// DS's replay window each time (duplicates + 10) and never delivered again.
+TEST(TrialLinks, AReplayedTelemetryFrameIsCountedAsADuplicateAndNotDelivered) {
+  Trial trial(paperWith("links:\n  optical: {loss_near: 0, loss_at_range: 0}\n"), TrialOptions{});
+  while (trial.step() && trial.sample().t_s < 20.0) {
+  }
+  ASSERT_GE(trial.sample().t_s, 20.0);
+  const TransportResult before = trial.links().result();
+  std::size_t n = 0;
+  const auto& last = trial.links().lastTelemetryFrame(n);
+  ASSERT_EQ(n, comms::kTelemetryFrameBytes);
+  const std::array<std::uint8_t, comms::kMaxFrameBytes> copy = last;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(trial.links().inject(LinkKind::kOptical, Party::kTauv, Party::kDs, copy.data(), n),
+              comms::LinkSendStatus::kQueued);
+  }
+  for (int i = 0; i < 20 && trial.step(); ++i) {
+  }
+  const TransportResult after = trial.links().result();
+  EXPECT_EQ(after.duplicates + after.stale - before.duplicates - before.stale, 10u);
+  EXPECT_EQ(after.rejected, before.rejected);
+  // Every telemetry frame sealed in the window crossed the lossless optical link once; none
+  // of the copies was delivered on top (at most the one sealed last is still in the air).
+  const std::uint64_t sent = after.telemetry_sent - before.telemetry_sent;
+  const std::uint64_t delivered = after.telemetry_delivered - before.telemetry_delivered;
+  EXPECT_LE(delivered, sent + 1);
+  EXPECT_GE(delivered + 1, sent);
+  EXPECT_GT(sent, 5u);
+  EXPECT_EQ(after.per_link[k(LinkKind::kOptical)].discarded_messages -
+                before.per_link[k(LinkKind::kOptical)].discarded_messages,
+            10u);
+}
+
 std::string loadError(const std::string& yaml) {
   try {
     (void)parseScenario(yaml, "t.yaml");
