@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "mobidock/sim/scenario.hpp"
 
+#include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/config/links_yaml.hpp"
 
 #include "mobidock/config/params_yaml.hpp"
@@ -87,7 +88,8 @@ Status Scenario::checkFiles(const std::string& data_dir) const {
     std::error_code ec;
     const bool regular = std::filesystem::is_regular_file(path, ec);
     if (!regular || !std::ifstream(path).is_open()) {
-      const std::string given = f.given.empty() ? std::string(" (default '") + f.fallback + "')" : " = '" + f.given + "'";
+      const std::string given =
+          f.given.empty() ? std::string(" (default '") + f.fallback + "')" : " = '" + f.given + "'";
       return Status::invalid(std::string(f.key) + given + ": cannot open " + path + (regular ? "" : " (no such file)"));
     }
   }
@@ -104,36 +106,36 @@ Status Scenario::validate() const {
   const double fixed_rudder_rad_or_zero = tauv.fixed_rudder_rad.value_or(0.0);
   const double fixed_elevator_rad_or_zero = tauv.fixed_elevator_rad.value_or(0.0);
   if (Status s = config::requireRanges({
-      {"duration_s", duration_s, kDuration},
-      {"tauv.start.x", tauv.start.x(), kHorizontal},
-      {"tauv.start.y", tauv.start.y(), kHorizontal},
-      {"tauv.start.z", tauv.start.z(), kDepthZ},
-      {"tauv.start.yaw_deg", tauv.yaw_rad * deg, kYawDeg},
-      {"tauv.speed_mps", tauv.speed_mps, kTauvSpeed},
-      {"tauv.rudder_deg", tauv.rudder_rad * deg, kRudderDeg},
-      {"tauv.fins.rudder_deg", fixed_rudder_rad_or_zero * deg, kRudderDeg},
-      {"tauv.fins.elevator_deg", fixed_elevator_rad_or_zero * deg, kRudderDeg},
-      {"ds.start_offset.x", ds.start_offset.x(), kOffset},
-      {"ds.start_offset.y", ds.start_offset.y(), kOffset},
-      {"ds.start_offset.z", ds.start_offset.z(), kOffset},
-      {"ds.start_offset.yaw_deg", ds.yaw_rad * deg, kYawDeg},
-      {"current.east_mps", current.mean.x(), kCurrent},
-      {"current.north_mps", current.mean.y(), kCurrent},
-      {"current.up_mps", current.mean.z(), kCurrent},
-      {"current.amplitude.east_mps", current.amplitude.x(), kCurrent},
-      {"current.amplitude.north_mps", current.amplitude.y(), kCurrent},
-      {"current.amplitude.up_mps", current.amplitude.z(), kCurrent},
-      {"current.period_s", current.period_s, kCurrentPeriod},
-      {"success.max_distance_m", success.max_distance_m, kDistanceTol},
-      {"success.max_rel_speed_mps", success.max_rel_speed_mps, kSpeedTol},
-      {"success.max_attitude_deg", success.max_attitude_rad * deg, kAttitudeTolDeg},
-      {"success.hold_s", success.hold_s, kHold},
-      {"success.max_contact_speed_mps", max_contact_speed_mps, kContactSpeed},
-      {"simulation.physics_dt_s", physics_dt_s, kPhysicsDt},
-      {"simulation.control_dt_s", control_dt_s, kControlDt},
-      {"simulation.log_dt_s", log_dt_s, kLogDt},
-      {"simulation.abort_distance_m", abort_distance_m, kAbortDistance},
-  });
+          {"duration_s", duration_s, kDuration},
+          {"tauv.start.x", tauv.start.x(), kHorizontal},
+          {"tauv.start.y", tauv.start.y(), kHorizontal},
+          {"tauv.start.z", tauv.start.z(), kDepthZ},
+          {"tauv.start.yaw_deg", tauv.yaw_rad * deg, kYawDeg},
+          {"tauv.speed_mps", tauv.speed_mps, kTauvSpeed},
+          {"tauv.rudder_deg", tauv.rudder_rad * deg, kRudderDeg},
+          {"tauv.fins.rudder_deg", fixed_rudder_rad_or_zero * deg, kRudderDeg},
+          {"tauv.fins.elevator_deg", fixed_elevator_rad_or_zero * deg, kRudderDeg},
+          {"ds.start_offset.x", ds.start_offset.x(), kOffset},
+          {"ds.start_offset.y", ds.start_offset.y(), kOffset},
+          {"ds.start_offset.z", ds.start_offset.z(), kOffset},
+          {"ds.start_offset.yaw_deg", ds.yaw_rad * deg, kYawDeg},
+          {"current.east_mps", current.mean.x(), kCurrent},
+          {"current.north_mps", current.mean.y(), kCurrent},
+          {"current.up_mps", current.mean.z(), kCurrent},
+          {"current.amplitude.east_mps", current.amplitude.x(), kCurrent},
+          {"current.amplitude.north_mps", current.amplitude.y(), kCurrent},
+          {"current.amplitude.up_mps", current.amplitude.z(), kCurrent},
+          {"current.period_s", current.period_s, kCurrentPeriod},
+          {"success.max_distance_m", success.max_distance_m, kDistanceTol},
+          {"success.max_rel_speed_mps", success.max_rel_speed_mps, kSpeedTol},
+          {"success.max_attitude_deg", success.max_attitude_rad * deg, kAttitudeTolDeg},
+          {"success.hold_s", success.hold_s, kHold},
+          {"success.max_contact_speed_mps", max_contact_speed_mps, kContactSpeed},
+          {"simulation.physics_dt_s", physics_dt_s, kPhysicsDt},
+          {"simulation.control_dt_s", control_dt_s, kControlDt},
+          {"simulation.log_dt_s", log_dt_s, kLogDt},
+          {"simulation.abort_distance_m", abort_distance_m, kAbortDistance},
+      });
       !s)
     return s;
   if (Status s = geo::validate(origin); !s) return bad("origin." + s.message());
@@ -149,12 +151,14 @@ Status Scenario::validate() const {
         !s)
       return s;
     if (!(p.min_mps <= p.max_mps)) return bad("tauv.speed_profile.min_mps must be <= max_mps");
-    if (!(p.step_mps <= p.max_mps - p.min_mps + 1e-12)) return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
-    if (tauv.speed_mps < p.min_mps || tauv.speed_mps > p.max_mps) return bad("tauv.speed_mps must lie inside the speed_profile range");
+    if (!(p.step_mps <= p.max_mps - p.min_mps + 1e-12))
+      return bad("tauv.speed_profile.step_mps must be in (0, max_mps - min_mps]");
+    if (tauv.speed_mps < p.min_mps || tauv.speed_mps > p.max_mps)
+      return bad("tauv.speed_mps must lie inside the speed_profile range");
   }
   if (Status s = requireRange("ds.start_offset.z", ds_start.z(), kDepthZ); !s)
-    return bad("ds.start_offset.z puts the DS at z = " + config::formatNumber(ds_start.z()) + " m: the DS must start in " + kDepthZ.str() +
-               " (between the surface and 6000 m depth)");
+    return bad("ds.start_offset.z puts the DS at z = " + config::formatNumber(ds_start.z()) +
+               " m: the DS must start in " + kDepthZ.str() + " (between the surface and 6000 m depth)");
   if (Status s = current.validate(); !s) return s;
   if (Status s = sensors.validate(); !s) return s;
   if (Status s = success.validate(); !s) return s;
@@ -164,13 +168,15 @@ Status Scenario::validate() const {
   // waiting up to a control period before the filter sees it and the snapshot before its
   // time being up to another period older (margin: historyMargin()).
   if (const double need = sensors.maxFusedLatency() + historyMargin(); !(filter.history_s >= need))
-    return bad("filter.history_s = " + config::formatNumber(filter.history_s) + " s must be >= the largest sensor latency (" +
-               config::formatNumber(sensors.maxFusedLatency()) + " s) + " + config::formatNumber(historyMargin()) + " s");
+    return bad("filter.history_s = " + config::formatNumber(filter.history_s) +
+               " s must be >= the largest sensor latency (" + config::formatNumber(sensors.maxFusedLatency()) +
+               " s) + " + config::formatNumber(historyMargin()) + " s");
   const double ratio = control_dt_s / physics_dt_s;
   if (!(control_dt_s >= physics_dt_s && std::abs(ratio - std::round(ratio)) < 1e-9))
     return bad("simulation.control_dt_s must be a whole multiple of physics_dt_s");
   if (!(log_dt_s >= control_dt_s)) return bad("simulation.log_dt_s must be >= control_dt_s");
-  if (!(abort_distance_m > (ds.start_offset.norm()))) return bad("simulation.abort_distance_m must exceed the starting distance");
+  if (!(abort_distance_m > (ds.start_offset.norm())))
+    return bad("simulation.abort_distance_m must exceed the starting distance");
   if (Status s = validateLinks(); !s) return s;
   return validateProtocol();
 }
@@ -194,14 +200,47 @@ Status Scenario::validateLinks() const {
     if (!(o.to_s > o.from_s && o.to_s <= 86400.0))
       return Status::invalid(key + ".to_s must be in (from_s, 86400] s, got " + formatNumber(o.to_s));
   }
+  // A telemetry frame or an SV fix reaches the DS after its sensor's latency plus the link's
+  // delay, and the filter drops a fix older than history_s on arrival: the worst single
+  // frame (the slowest link that can carry it, at its full range, no queueing) must fit too.
+  const comms::AcousticParams& a = links.params.acoustic;
+  const auto acoustic = [&](std::size_t bytes) {
+    return a.modem_latency_s + 8.0 * static_cast<double>(bytes) / a.bit_rate_bps + a.range_m / a.sound_speed_mps +
+           a.jitter_s;
+  };
+  const comms::OpticalParams& op = links.params.optical;
+  const comms::TetherParams& te = links.params.tether;
+  const double optical = op.latency_s + 8.0 * comms::kTelemetryFrameBytes / op.bit_rate_bps + op.jitter_s;
+  const double tether = te.latency_s + 8.0 * comms::kUsblFixFrameBytes / te.bit_rate_bps + te.jitter_s;
+  const auto fits = [&](const char* sensor, double latency_s, double link_s) {
+    const double need = latency_s + link_s + historyMargin();
+    if (filter.history_s >= need) return Status::ok();
+    return Status::invalid("filter.history_s = " + formatNumber(filter.history_s) + " s must be >= " + sensor +
+                           " latency (" + formatNumber(latency_s) + " s) + its worst link delay (" +
+                           formatNumber(link_s) + " s, links.acoustic at range_m) + " + formatNumber(historyMargin()) +
+                           " s");
+  };
+  if (Status s = fits("sensors.telemetry", sensors.telemetry.latency_s,
+                      std::max(acoustic(comms::kTelemetryFrameBytes), optical));
+      !s)
+    return s;
+  if (sensors.sv_usbl.enabled) {
+    if (Status s =
+            fits("sensors.sv_usbl", sensors.sv_usbl.latency_s, std::max(acoustic(comms::kUsblFixFrameBytes), tether));
+        !s)
+      return s;
+  }
   return Status::ok();
 }
 
 const char* toString(ScriptedEvent::Action a) {
   switch (a) {
-    case ScriptedEvent::Action::kCancel: return "cancel";
-    case ScriptedEvent::Action::kDeny: return "deny";
-    case ScriptedEvent::Action::kLinkDown: return "link_down";
+    case ScriptedEvent::Action::kCancel:
+      return "cancel";
+    case ScriptedEvent::Action::kDeny:
+      return "deny";
+    case ScriptedEvent::Action::kLinkDown:
+      return "link_down";
   }
   return "unknown";
 }
@@ -248,8 +287,7 @@ Status Scenario::validateProtocol() const {
     if (e.action == ScriptedEvent::Action::kDeny && e.party != protocol::Party::kSv)
       return bad(key + ".party must be sv for action deny (the SV's operator denies)");
     if (e.action == ScriptedEvent::Action::kLinkDown) {
-      if (Status s = requireRange(key + ".duration_s", e.duration_s, Range::aboveLow(0.0, 86400.0, "s")); !s)
-        return s;
+      if (Status s = requireRange(key + ".duration_s", e.duration_s, Range::aboveLow(0.0, 86400.0, "s")); !s) return s;
     }
   }
   return Status::ok();
@@ -327,8 +365,9 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
     p->read("enabled", ps.enabled);
     // The in-memory stand-in link is gone: protocol messages cross the link models.
     if (p->has("link"))
-      p->fail("link", "is no longer a key: protocol messages cross the links of the 'links' block (docs/comms.md, "
-                      "\"In the trial\")");
+      p->fail("link",
+              "is no longer a key: protocol messages cross the links of the 'links' block (docs/comms.md, "
+              "\"In the trial\")");
     protocol::ProtocolParams& pp = ps.params;
     p->read("reply_timeout_s", pp.reply_timeout_s);
     p->read("max_retries", pp.max_retries);
@@ -343,15 +382,22 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
     p->read("max_restarts", pp.max_restarts);
     std::string policy = "report_and_wait";
     p->read("failure_policy", policy);
-    if (policy == "report_and_wait") pp.failure_policy = protocol::FailurePolicy::kReportAndWait;
-    else if (policy == "auto_restart") pp.failure_policy = protocol::FailurePolicy::kAutoRestart;
-    else if (policy == "loiter") pp.failure_policy = protocol::FailurePolicy::kLoiter;
-    else p->fail("failure_policy", "= '" + policy + "': expected report_and_wait, auto_restart or loiter");
+    if (policy == "report_and_wait")
+      pp.failure_policy = protocol::FailurePolicy::kReportAndWait;
+    else if (policy == "auto_restart")
+      pp.failure_policy = protocol::FailurePolicy::kAutoRestart;
+    else if (policy == "loiter")
+      pp.failure_policy = protocol::FailurePolicy::kLoiter;
+    else
+      p->fail("failure_policy", "= '" + policy + "': expected report_and_wait, auto_restart or loiter");
     std::string lost = "loiter";
     p->read("link_lost_state", lost);
-    if (lost == "loiter") pp.link_lost_state = protocol::LinkLostState::kLoiter;
-    else if (lost == "await_operator") pp.link_lost_state = protocol::LinkLostState::kAwaitOperator;
-    else p->fail("link_lost_state", "= '" + lost + "': expected loiter or await_operator");
+    if (lost == "loiter")
+      pp.link_lost_state = protocol::LinkLostState::kLoiter;
+    else if (lost == "await_operator")
+      pp.link_lost_state = protocol::LinkLostState::kAwaitOperator;
+    else
+      p->fail("link_lost_state", "= '" + lost + "': expected loiter or await_operator");
     p->read("expected_docking_time_s", ps.negotiation.expected_docking_time_s);
     p->read("time_margin", ps.negotiation.time_margin);
     p->read("lead_in_m", ps.negotiation.lead_in_m);
@@ -389,10 +435,14 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
       e.require("t_s", ev.t_s);
       std::string party, action;
       e.require("action", action);
-      if (action == "cancel") ev.action = ScriptedEvent::Action::kCancel;
-      else if (action == "deny") ev.action = ScriptedEvent::Action::kDeny;
-      else if (action == "link_down") ev.action = ScriptedEvent::Action::kLinkDown;
-      else e.fail("action", "= '" + action + "': expected cancel, deny or link_down");
+      if (action == "cancel")
+        ev.action = ScriptedEvent::Action::kCancel;
+      else if (action == "deny")
+        ev.action = ScriptedEvent::Action::kDeny;
+      else if (action == "link_down")
+        ev.action = ScriptedEvent::Action::kLinkDown;
+      else
+        e.fail("action", "= '" + action + "': expected cancel, deny or link_down");
       if (ev.action == ScriptedEvent::Action::kLinkDown) {
         // An outage of the links: nobody acts, so no party.
         if (e.has("party")) e.fail("party", "is not a key of link_down (an outage of the links has no party)");
@@ -400,10 +450,14 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
         ev.link = readLinkKind(e, "link");
       } else {
         e.require("party", party);
-        if (party == "ds") ev.party = protocol::Party::kDs;
-        else if (party == "tauv") ev.party = protocol::Party::kTauv;
-        else if (party == "sv") ev.party = protocol::Party::kSv;
-        else e.fail("party", "= '" + party + "': expected ds, tauv or sv");
+        if (party == "ds")
+          ev.party = protocol::Party::kDs;
+        else if (party == "tauv")
+          ev.party = protocol::Party::kTauv;
+        else if (party == "sv")
+          ev.party = protocol::Party::kSv;
+        else
+          e.fail("party", "= '" + party + "': expected ds, tauv or sv");
       }
     }
   }
@@ -502,16 +556,22 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
   if (auto g = m.optionalChild("guidance")) {
     std::string law = "pid";
     g->read("close_range", law);
-    if (law == "pid") s.close_range = guidance::LawType::kPid;
-    else if (law == "mpc") s.close_range = guidance::LawType::kMpc;
-    else g->fail("close_range", "= '" + law + "': expected pid or mpc");
+    if (law == "pid")
+      s.close_range = guidance::LawType::kPid;
+    else if (law == "mpc")
+      s.close_range = guidance::LawType::kMpc;
+    else
+      g->fail("close_range", "= '" + law + "': expected pid or mpc");
     g->read("params", s.guidance_file);
   }
   std::string odom = "ukf";
   m.read("odometry", odom);
-  if (odom == "ukf") s.odometry = Odometry::kUkf;
-  else if (odom == "truth") s.odometry = Odometry::kTruth;
-  else m.fail("odometry", "= '" + odom + "': expected ukf or truth");
+  if (odom == "ukf")
+    s.odometry = Odometry::kUkf;
+  else if (odom == "truth")
+    s.odometry = Odometry::kTruth;
+  else
+    m.fail("odometry", "= '" + odom + "': expected ukf or truth");
   if (auto f = m.optionalChild("filter")) {
     f->read("accel_noise", s.filter.accel_noise);
     f->read("angular_accel_noise", s.filter.angular_accel_noise);
@@ -557,7 +617,8 @@ Scenario parseScenario(const std::string& text, const std::string& source) {
     throw ConfigError(source + ": " + msg + m.lineOfPath(key));
   }
   if (two_rudder_keys)
-    throw ConfigError(source + ": tauv.rudder_deg and tauv.fins.rudder_deg are both given (tauv.rudder_deg: 0 means "
+    throw ConfigError(source +
+                      ": tauv.rudder_deg and tauv.fins.rudder_deg are both given (tauv.rudder_deg: 0 means "
                       "heading hold, tauv.fins.rudder_deg holds the rudder): keep one" +
                       m.lineOfPath("tauv.fins.rudder_deg"));
   return s;

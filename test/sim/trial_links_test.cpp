@@ -429,5 +429,47 @@ TEST(LinksKeys, BadValuesAndUnknownKeysNameTheKey) {
   }
 }
 
+// filter.history_s must cover a telemetry frame's sensor latency plus its worst link delay:
+// by hand with the defaults, acoustic 0.3 + 64 x 8 / 900 + 3000 / 1500 = 2.869 s, so with the
+// 1.0 s processing latency and the 1 s margin it needs 4.869 s; the SV fix (46 B, 2 s latency)
+// needs 2 + 0.3 + 0.409 + 2 + 1 = 5.709 s.
+TEST(LinksKeys, HistoryMustCoverTheWorstLinkDelay) {
+  const std::string file = kDir + "constant_velocity.yaml";
+  const std::string text = *io::readTextFile(file);
+  const auto err = [&](const std::string& extra) {
+    try {
+      (void)parseScenario(text + extra, file);
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(err("filter: {history_s: 5.8}\n"), "");
+  EXPECT_NE(err("filter: {history_s: 5.6}\n").find("sensors.sv_usbl latency (2 s) + its worst link delay (2.70889 s"),
+            std::string::npos)
+      << err("filter: {history_s: 5.6}\n");
+  // The telemetry's processing latency raised to 4 s: it needs 4 + 2.869 + 1 = 7.869 s.
+  const std::string slow = "telemetry: {rate_hz: 10, latency_s: 4.0}";
+  const std::size_t at = text.find("telemetry: {rate_hz: 10, latency_s: 1.0}");
+  ASSERT_NE(at, std::string::npos);
+  const std::string slow_text = text.substr(0, at) + slow + text.substr(at + slow.size());
+  const auto errSlow = [&](const std::string& extra) {
+    try {
+      (void)parseScenario(slow_text + extra, file);
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errSlow("filter: {history_s: 7.8}\n").find("sensors.telemetry latency (4 s) + its worst link delay (2.86889 s"),
+            std::string::npos)
+      << errSlow("filter: {history_s: 7.8}\n");
+  EXPECT_EQ(errSlow("filter: {history_s: 7.9}\n"), "");
+  // A longer acoustic range: 2 + 0.3 + 0.409 + 6000 / 1500 + 1 = 7.709 s for the SV fix.
+  EXPECT_NE(err("links:\n  acoustic: {range_m: 6000}\nfilter: {history_s: 7.6}\n").find("filter.history_s"),
+            std::string::npos);
+  EXPECT_EQ(err("links:\n  acoustic: {range_m: 6000}\nfilter: {history_s: 7.8}\n"), "");
+}
+
 }  // namespace
 }  // namespace mobidock::sim
