@@ -122,14 +122,18 @@ struct UsblParams {
 /// fraction of the slant range (USBL accuracy figures are quoted as % of slant range).
 struct SvUsblParams {
   double rate_hz = 0.2;
-  double latency_s = 2.0;             ///< acoustic fix plus the relay down the tether
+  double latency_s = 2.0;             ///< the SV's processing of a fix [s] (the link adds its own)
   double base_sigma_m = 0.5;
   double range_fraction = 0.005;      ///< 0.5 % of slant range
   double loss_probability = 0.0;
   bool enabled = true;
 };
 struct TelemetryParams {
+  /// The TAUV's navigation output rate [Hz]; telemetry goes at the link's rate from these
+  /// samples (docs/comms.md, "In the trial"). The shipped scenarios say 10; the 0.5 default
+  /// is kept for the generated campaign and the tests that build default sensors.
   double rate_hz = 0.5;
+  /// The TAUV's onboard processing before its router [s] (the link adds its own delay).
   double latency_s = 1.0;
   double position_sigma_m = 0.5;        ///< the TAUV's own navigation error
   double velocity_sigma_mps = 0.02;
