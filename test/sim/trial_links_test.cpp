@@ -4,6 +4,7 @@
 // moves it to the acoustic link for exactly that window; an acoustic loss of 50 % shows in the
 // counts; forged and corrupted frames put on the trial's links are rejected, counted and never
 // reach the DS; the CSV and the summary carry the link of each delivery and the counts.
+#include "../core/measurement_fixtures.hpp"
 #include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/config/yaml_reader.hpp"
 #include "mobidock/io/text_file.hpp"
@@ -364,6 +365,45 @@ TEST(TrialLinks, AReplayedTelemetryFrameIsCountedAsADuplicateAndNotDelivered) {
             10u);
 }
 
+// The delay is real: over the acoustic link alone (optical range 1 m, the TAUV 300 m from
+// the DS), each telemetry the DS receives keeps the validity time it was sent with (within
+// the wire's 1 ms step) and arrives, by hand from config/links.yaml's acoustic defaults,
+// 0.3 s modem latency + 64 x 8 / 900 s on the air + 300 / 1500 s of sound after the TAUV
+// handed it over, 1 s of processing after its validity time: 2.068889 s in all.
+TEST(TrialLinks, AcousticTelemetryArrivesAfterTheModemAirAndSoundDelays) {
+  LinksScenario s;
+  s.params.optical.range_m = 1.0;
+  s.params.acoustic.loss_near = s.params.acoustic.loss_at_range = 0.0;
+  TrialLinks links;
+  ASSERT_TRUE(links.configure(s, 3));
+  const Vec3 ds(0.0, 0.0, -10.0), tauv(300.0, 0.0, -10.0), sv(0.0, 0.0, 0.0);
+  const double processing_s = 1.0;
+  const double expect_s = processing_s + 0.3 + 64.0 * 8.0 / 900.0 + 300.0 / 1500.0;
+  int delivered = 0;
+  for (int step = 0; step <= 600; ++step) {
+    const double t = 0.05 * step;
+    (void)links.update(t, ds, tauv, sv, false);
+    if (step % 2 == 0 && t >= processing_s) {  // a 10 Hz navigation sample, handed over 1 s later
+      estimation::Measurement m = comms::test::sampleTelemetry();
+      m.t_valid_s = t - processing_s;
+      (void)links.offerTelemetry(m, t);
+    }
+    TrialDelivery d;
+    while (links.next(Party::kDs, t, d)) {
+      ASSERT_TRUE(d.is_measurement);
+      ASSERT_EQ(d.via, LinkKind::kAcoustic);
+      // Sent values lie on the 0.1 s grid of the samples.
+      EXPECT_NEAR(d.fix.t_valid_s, 0.1 * std::round(d.fix.t_valid_s / 0.1), 0.5e-3);
+      EXPECT_NEAR(d.fix.t_arrival_s - d.fix.t_valid_s, expect_s, 0.5e-3) << "valid at " << d.fix.t_valid_s;
+      EXPECT_GE(d.fix.t_arrival_s - d.fix.t_valid_s, expect_s - 0.5e-3);
+      ++delivered;
+    }
+  }
+  // 29 s of samples at the acoustic link's 0.5 Hz: 15 frames, the last still in the air.
+  EXPECT_GE(delivered, 13);
+  EXPECT_EQ(links.result().per_link[k(LinkKind::kOptical)].sent_messages, 0u);
+}
+
 std::string loadError(const std::string& yaml) {
   try {
     (void)parseScenario(yaml, "t.yaml");
@@ -461,8 +501,9 @@ TEST(LinksKeys, HistoryMustCoverTheWorstLinkDelay) {
     }
     return std::string();
   };
-  EXPECT_NE(errSlow("filter: {history_s: 7.8}\n").find("sensors.telemetry latency (4 s) + its worst link delay (2.86889 s"),
-            std::string::npos)
+  EXPECT_NE(
+      errSlow("filter: {history_s: 7.8}\n").find("sensors.telemetry latency (4 s) + its worst link delay (2.86889 s"),
+      std::string::npos)
       << errSlow("filter: {history_s: 7.8}\n");
   EXPECT_EQ(errSlow("filter: {history_s: 7.9}\n"), "");
   // A longer acoustic range: 2 + 0.3 + 0.409 + 6000 / 1500 + 1 = 7.709 s for the SV fix.
