@@ -106,8 +106,7 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     return fail(WireStatus::kBadField, WireField::kFixLongitude);
   if (!quantize(m.geodetic.altitude_m, kMmScale, -2147483648.0, 2147483647.0, alt))
     return fail(WireStatus::kBadField, WireField::kTauvDepth);
-  if (!quantizeSigma(m.position_sigma_m, kCmScale, pos_sigma))
-    return fail(WireStatus::kBadField, WireField::kFixSigma);
+  if (!quantizeSigma(m.position_sigma_m, kCmScale, pos_sigma)) return fail(WireStatus::kBadField, WireField::kFixSigma);
   std::int64_t q[4] = {0, 0, 0, 0}, v[3] = {0, 0, 0}, vel_sigma = 0, ang_sigma = 0;
   if (telemetry) {
     const geo::Quat o = m.pose.orientation;
