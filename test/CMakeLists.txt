@@ -49,6 +49,7 @@ add_executable(mobidock_wire_tests
   core/wire_fuzz_test.cpp
   core/wire_alloc_test.cpp
   core/measurement_wire_test.cpp
+  core/wire_key_state_test.cpp
 )
 target_link_libraries(mobidock_wire_tests PRIVATE mobidock::core PkgConfig::SODIUM GTest::gtest_main)
 target_compile_options(mobidock_wire_tests PRIVATE ${MOBIDOCK_WARNINGS} ${MOBIDOCK_FAST_MATH_SAFE})

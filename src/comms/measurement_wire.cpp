@@ -4,6 +4,7 @@
 #include <sodium.h>
 
 #include <cmath>
+#include <cstring>
 
 namespace mobidock::comms {
 namespace {
@@ -77,18 +78,30 @@ WireResult withCounter(WireResult r, WireStatus s, WireField f = WireField::kNon
   return r;
 }
 
-void tag16(const std::uint8_t* in, std::size_t n, const WireKeyBytes& key, std::uint8_t* out) noexcept {
+static_assert(sizeof(crypto_auth_hmacsha512256_state) == sizeof(WireKeyState::bytes), "WireKeyState holds the state");
+static_assert(alignof(crypto_auth_hmacsha512256_state) <= alignof(WireKeyState), "and is aligned for it");
+
+/// HMAC-SHA-512-256 of `n` bytes truncated to kTagBytes: with `state` (makeKeyState of the
+/// key) if given, else keyed afresh with `key`. Both give the same tag.
+void tag16(const std::uint8_t* in, std::size_t n, const WireKeyBytes* key, const WireKeyState* state,
+           std::uint8_t* out) noexcept {
   unsigned char full[crypto_auth_hmacsha512256_BYTES];
-  crypto_auth_hmacsha512256(full, in, n, key.data());
+  if (state != nullptr) {
+    crypto_auth_hmacsha512256_state st;
+    std::memcpy(&st, state->bytes.data(), sizeof st);
+    crypto_auth_hmacsha512256_update(&st, in, n);
+    crypto_auth_hmacsha512256_final(&st, full);
+    sodium_memzero(&st, sizeof st);
+  } else {
+    crypto_auth_hmacsha512256(full, in, n, key->data());
+  }
   for (std::size_t i = 0; i < kTagBytes; ++i) out[i] = full[i];
   sodium_memzero(full, sizeof full);
 }
 
-}  // namespace
-
-WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
-                                  std::uint8_t key_id, const WireKeyBytes& key, std::uint8_t* out,
-                                  std::size_t cap) noexcept {
+/// The encoder; exactly one of `key`, `state` is non-null (the public overloads).
+WireResult encodeWith(const Measurement& m, Party sender, Party recipient, std::uint32_t counter, std::uint8_t key_id,
+                      const WireKeyBytes* key, const WireKeyState* state, std::uint8_t* out, std::size_t cap) noexcept {
   const bool telemetry = m.kind == MeasurementKind::kTelemetry;
   if (!telemetry && m.kind != MeasurementKind::kUsblGeographic) return fail(WireStatus::kBadType);
   const auto s = static_cast<std::uint8_t>(sender), to = static_cast<std::uint8_t>(recipient);
@@ -144,15 +157,16 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
   } else {
     put16(p, static_cast<std::uint16_t>(pos_sigma));
   }
-  tag16(out, total - kTagBytes, key, p);
+  tag16(out, total - kTagBytes, key, state, p);
   WireResult r;
   r.bytes = total;
   r.counter = counter;
   return r;
 }
 
-WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
-                                  Party self, Measurement& out, Party& sender) noexcept {
+/// The decoder; `states` index-parallel to `keys`, or nullptr for the stateless path.
+WireResult decodeWith(const std::uint8_t* in, std::size_t n, const WireKey* keys, const WireKeyState* states,
+                      std::size_t key_count, Party self, Measurement& out, Party& sender) noexcept {
   if (in == nullptr || n < kFrameHeaderBytes) return fail(WireStatus::kTruncated);
   const std::uint8_t* p = in;
   const std::uint8_t wire_version = *p++, protocol_version = *p++, type = *p++, s = *p++, key_id = *p++;
@@ -168,11 +182,16 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   if (length != n || length != (telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes))
     return fail(WireStatus::kBadLength);
   const WireKeyBytes* key = nullptr;
-  for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i)
-    if (keys[i].id == key_id) key = &keys[i].key;
+  const WireKeyState* state = nullptr;
+  for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i) {
+    if (keys[i].id == key_id) {
+      key = &keys[i].key;
+      state = states != nullptr ? &states[i] : nullptr;
+    }
+  }
   if (key == nullptr) return fail(WireStatus::kUnknownKey);
   std::uint8_t expect[kTagBytes];
-  tag16(in, length - kTagBytes, *key, expect);
+  tag16(in, length - kTagBytes, key, state, expect);
   if (sodium_memcmp(expect, in + length - kTagBytes, kTagBytes) != 0) return fail(WireStatus::kBadMac);
   WireResult r;
   r.counter = counter;
@@ -208,6 +227,31 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   sender = static_cast<Party>(s);
   r.bytes = length;
   return r;
+}
+
+}  // namespace
+
+WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
+                                  std::uint8_t key_id, const WireKeyBytes& key, std::uint8_t* out,
+                                  std::size_t cap) noexcept {
+  return encodeWith(m, sender, recipient, counter, key_id, &key, nullptr, out, cap);
+}
+
+WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
+                                  std::uint8_t key_id, const WireKeyState& key_state, std::uint8_t* out,
+                                  std::size_t cap) noexcept {
+  return encodeWith(m, sender, recipient, counter, key_id, nullptr, &key_state, out, cap);
+}
+
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                                  Party self, Measurement& out, Party& sender) noexcept {
+  return decodeWith(in, n, keys, nullptr, key_count, self, out, sender);
+}
+
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys,
+                                  const WireKeyState* key_states, std::size_t key_count, Party self, Measurement& out,
+                                  Party& sender) noexcept {
+  return decodeWith(in, n, keys, key_states, key_count, self, out, sender);
 }
 
 }  // namespace mobidock::comms

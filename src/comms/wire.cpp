@@ -394,13 +394,6 @@ bool typeOk(std::uint8_t t) noexcept { return t != 0 && enumOk(t, MsgType::kCoun
 static_assert(sizeof(crypto_auth_hmacsha512256_state) == sizeof(WireKeyState::bytes), "WireKeyState holds the state");
 static_assert(alignof(crypto_auth_hmacsha512256_state) <= alignof(WireKeyState), "and is aligned for it");
 
-void keyState(const WireKeyBytes& key, WireKeyState& out) noexcept {
-  crypto_auth_hmacsha512256_state st;
-  crypto_auth_hmacsha512256_init(&st, key.data(), key.size());
-  std::memcpy(out.bytes.data(), &st, sizeof st);
-  sodium_memzero(&st, sizeof st);
-}
-
 /// What makes a tag: the key itself (the stateless calls) or its precomputed state.
 struct Tagger {
   const WireKeyBytes* key = nullptr;
@@ -424,6 +417,13 @@ void tag(const std::uint8_t* in, std::size_t n, const Tagger& t, std::uint8_t* o
 }
 
 }  // namespace
+
+void makeKeyState(const WireKeyBytes& key, WireKeyState& out) noexcept {
+  crypto_auth_hmacsha512256_state st;
+  crypto_auth_hmacsha512256_init(&st, key.data(), key.size());
+  std::memcpy(out.bytes.data(), &st, sizeof st);
+  sodium_memzero(&st, sizeof st);
+}
 
 WireResult encodePayload(const Message& m, std::uint8_t* out, std::size_t cap) noexcept {
   const MsgType type = m.type();
@@ -575,6 +575,16 @@ WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* key
   return decodeFrameWith(in, n, keys, key_count, nullptr, self, out);
 }
 
+WireResult encodeFrame(const Message& m, Party recipient, std::uint32_t counter, std::uint8_t key_id,
+                       const WireKeyState& key_state, std::uint8_t* out, std::size_t cap) noexcept {
+  return encodeFrameWith(m, recipient, counter, key_id, Tagger{nullptr, &key_state}, out, cap);
+}
+
+WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, const WireKeyState* key_states,
+                       std::size_t key_count, Party self, Message& out) noexcept {
+  return decodeFrameWith(in, n, keys, key_count, key_states, self, out);
+}
+
 WireStatus ReplayWindow::check(std::uint32_t counter) const noexcept {
   if (counter == 0) return WireStatus::kStale;
   if (counter > top_) return WireStatus::kOk;
@@ -625,7 +635,7 @@ Status WireEndpoint::configure(const WireParams& p) {
   params_ = p;
   key_states_ = {};
   for (std::size_t i = 0; i < p.key_count; ++i) {
-    keyState(p.keys[i].key, key_states_[i]);
+    makeKeyState(p.keys[i].key, key_states_[i]);
     if (p.keys[i].id == p.tx_key_id) tx_index_ = i;
   }
   tx_counters_ = {};

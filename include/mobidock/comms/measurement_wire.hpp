@@ -27,7 +27,8 @@
 /// Each resolution is far below the sensor's own noise (telemetry 0.5 m, 0.02 m/s, 0.005 rad;
 /// SV USBL 0.5 m plus 0.5 % of range): docs/comms.md states the comparison.
 ///
-/// Real-time safety: both functions are noexcept, allocate nothing, read no clock; no loop.
+/// Real-time safety: every function here is noexcept, allocates nothing and reads no clock; the
+/// only loops are over the fixed fields and the key search (at most kMaxKeys).
 
 #include "mobidock/comms/wire.hpp"
 #include "mobidock/estimation/measurements.hpp"
@@ -66,5 +67,18 @@ WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Pa
 /// success; the result's counter is the frame's once its header was read.
 WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
                                   protocol::Party self, estimation::Measurement& out, protocol::Party& sender) noexcept;
+
+/// encodeMeasurementFrame tagging with `key_state` (makeKeyState, wire.hpp, of the key
+/// `key_id` names), as WireEndpoint does: the same frame, two SHA-512 compressions fewer. The
+/// key-bytes overload above keys the HMAC afresh per tag (the tests' independent comparison).
+WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
+                                  std::uint32_t counter, std::uint8_t key_id, const WireKeyState& key_state,
+                                  std::uint8_t* out, std::size_t cap) noexcept;
+
+/// decodeMeasurementFrame with each key's precomputed state: `key_states[i]` is makeKeyState
+/// of `keys[i].key` (index-parallel, `key_count` of each). The same result as above.
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys,
+                                  const WireKeyState* key_states, std::size_t key_count, protocol::Party self,
+                                  estimation::Measurement& out, protocol::Party& sender) noexcept;
 
 }  // namespace mobidock::comms

@@ -239,6 +239,11 @@ struct alignas(16) WireKeyState {
   std::array<unsigned char, 416> bytes{};
 };
 
+/// Set-up: `key`'s precomputed HMAC state (what WireEndpoint::configure keeps per key, and
+/// what the WireKeyState overloads below and in measurement_wire.hpp tag with). Tags made
+/// with it are byte-identical to the stateless calls' with `key`.
+void makeKeyState(const WireKeyBytes& key, WireKeyState& out) noexcept;
+
 /// The message part of a frame (message header and body, no frame header, no tag):
 /// `out` gets kMessageHeaderBytes + bodyBytes(type) bytes. Checks every field as the
 /// decoder does; kBadField names the first that cannot be represented.
@@ -260,6 +265,16 @@ WireResult encodeFrame(const protocol::Message& m, protocol::Party recipient, st
 /// (kWrongRecipient), then every field. `out` is written only on success.
 WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
                        protocol::Party self, protocol::Message& out) noexcept;
+
+/// encodeFrame tagging with `key_state` (makeKeyState of the key `key_id` names): the same
+/// frame, two SHA-512 compressions fewer.
+WireResult encodeFrame(const protocol::Message& m, protocol::Party recipient, std::uint32_t counter,
+                       std::uint8_t key_id, const WireKeyState& key_state, std::uint8_t* out, std::size_t cap) noexcept;
+
+/// decodeFrame with each key's precomputed state: `key_states[i]` is makeKeyState of
+/// `keys[i].key` (index-parallel, `key_count` of each). The same result as decodeFrame.
+WireResult decodeFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, const WireKeyState* key_states,
+                       std::size_t key_count, protocol::Party self, protocol::Message& out) noexcept;
 
 /// Anti-replay window over one sender's frame counters (the sliding bitmap of RFC 4303,
 /// Sec. 3.4.3): counters above the highest accepted are new; counters within kSize below it
