@@ -24,6 +24,7 @@ Status TrialLinks::configure(const LinksScenario& s, std::uint64_t seed) {
     const std::uint64_t v = comms::splitmix64(state);
     for (std::size_t b = 0; b < 8; ++b) key_.key[8 * w + b] = static_cast<std::uint8_t>(v >> (8 * b));
   }
+  comms::makeKeyState(key_.key, key_state_);
   for (std::size_t p = 0; p < protocol::kPartyCount; ++p) {
     comms::RouterParams rp;
     rp.wire.self = static_cast<Party>(p);
@@ -87,7 +88,7 @@ bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) no
   if (m.t_valid_s + 1e-6 < next_telemetry_s_) return false;  // not due at this link's rate
   const comms::WireResult w =
       comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, nextCounter(Party::kTauv, Party::kDs), key_.id,
-                                    key_.key, frame_.data(), frame_.size());
+                                    key_state_, frame_.data(), frame_.size());
   if (!w.ok()) {
     ++counts_.encode_failed;
     return false;
@@ -100,8 +101,9 @@ bool TrialLinks::offerTelemetry(const estimation::Measurement& m, double t_s) no
 }
 
 bool TrialLinks::sendFix(const estimation::Measurement& m, double t_s) noexcept {
-  const comms::WireResult w = comms::encodeMeasurementFrame(
-      m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs), key_.id, key_.key, frame_.data(), frame_.size());
+  const comms::WireResult w =
+      comms::encodeMeasurementFrame(m, Party::kSv, Party::kDs, nextCounter(Party::kSv, Party::kDs), key_.id, key_state_,
+                                    frame_.data(), frame_.size());
   if (!w.ok()) {
     ++counts_.encode_failed;
     return false;
@@ -116,7 +118,7 @@ void TrialLinks::sendProtocol(const protocol::Outgoing& o, double t_s) noexcept 
     const auto to = static_cast<Party>(p);
     if (to == from || !o.to(to)) continue;
     const comms::WireResult w =
-        comms::encodeFrame(o.message, to, nextCounter(from, to), key_.id, key_.key, frame_.data(), frame_.size());
+        comms::encodeFrame(o.message, to, nextCounter(from, to), key_.id, key_state_, frame_.data(), frame_.size());
     if (!w.ok()) {
       ++counts_.encode_failed;
       continue;
@@ -139,7 +141,9 @@ bool TrialLinks::next(Party self, double t_s, TrialDelivery& out) noexcept {
     const comms::WireKey* keys = &key_;
     if (comms::isMeasurementFrame(routed_.bytes.data(), routed_.size)) {
       Party sender = Party::kCount;
-      if (!comms::decodeMeasurementFrame(routed_.bytes.data(), routed_.size, keys, 1, self, out.fix, sender).ok()) {
+      const comms::WireResult w = comms::decodeMeasurementFrame(routed_.bytes.data(), routed_.size, keys, &key_state_,
+                                                                1, self, out.fix, sender);
+      if (!w.ok()) {
         ++counts_.rejected;
         continue;
       }
@@ -153,7 +157,7 @@ bool TrialLinks::next(Party self, double t_s, TrialDelivery& out) noexcept {
       }
       return true;
     }
-    if (!comms::decodeFrame(routed_.bytes.data(), routed_.size, keys, 1, self, out.message).ok()) {
+    if (!comms::decodeFrame(routed_.bytes.data(), routed_.size, keys, &key_state_, 1, self, out.message).ok()) {
       ++counts_.rejected;
       continue;
     }

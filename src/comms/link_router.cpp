@@ -35,6 +35,8 @@ Status LinkRouter::configure(const RouterParams& p, Link* const* links, std::siz
     links_[i] = links[i];
   }
   params_ = p;
+  key_states_ = {};
+  for (std::size_t i = 0; i < p.wire.key_count && i < kMaxKeys; ++i) makeKeyState(p.wire.keys[i].key, key_states_[i]);
   link_count_ = n;
   current_ = {};
   windows_ = {};
@@ -237,11 +239,11 @@ bool LinkRouter::poll(double t_s, const LinkGeometry& g, RoutedFrame& out) noexc
       Party sender = Party::kCount;
       WireResult w;
       if (isMeasurementFrame(scratch_.bytes.data(), scratch_.size)) {
-        w = decodeMeasurementFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(),
+        w = decodeMeasurementFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), key_states_.data(),
                                    params_.wire.key_count, self, fix_, sender);
       } else {
-        w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), params_.wire.key_count, self,
-                        message_);
+        w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), key_states_.data(),
+                        params_.wire.key_count, self, message_);
         sender = message_.header.sender;
       }
       if (!w.ok()) {

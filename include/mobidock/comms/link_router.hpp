@@ -129,6 +129,7 @@ class LinkRouter {
 
   bool configured_ = false;
   RouterParams params_{};
+  std::array<WireKeyState, kMaxKeys> key_states_{};  ///< makeKeyState of params_.wire.keys (configure)
   std::array<Link*, kMaxLinks> links_{};
   std::size_t link_count_ = 0;
   std::array<Link*, protocol::kPartyCount> current_{};  ///< best link per peer at the last call

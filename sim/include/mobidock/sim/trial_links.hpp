@@ -119,6 +119,7 @@ class TrialLinks {
   comms::LinkSet set_;
   std::array<comms::LinkRouter, protocol::kPartyCount> routers_{};
   comms::WireKey key_{};
+  comms::WireKeyState key_state_{};  ///< makeKeyState(key_.key): every frame is tagged with it
   std::array<std::array<std::uint32_t, protocol::kPartyCount>, protocol::kPartyCount> counters_{};  ///< [from][to]
   comms::LinkGeometry geometry_{};
   double now_s_ = 0.0;
