@@ -67,8 +67,12 @@ void sealOpen(benchmark::State& state, protocol::MsgType t) {
 void BM_WireHeartbeatSealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kHeartbeat); }
 void BM_WireDockingRequestSealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kDockingRequest); }
 void BM_WireTrajectory16SealOpen(benchmark::State& s) { sealOpen(s, protocol::MsgType::kTrajectory); }
-void BM_TelemetryFrameSealOpen(benchmark::State& state) {
+/// Telemetry seal + open; `precomputed`: with the key's HMAC state (as LinkRouter and the
+/// trial's sender), else keyed afresh per tag (the stateless functions).
+void telemetrySealOpen(benchmark::State& state, bool precomputed) {
   const comms::WireParams p = params(protocol::Party::kDs);
+  comms::WireKeyState key_state;
+  comms::makeKeyState(p.keys[0].key, key_state);
   estimation::Measurement m;
   m.kind = estimation::MeasurementKind::kTelemetry;
   m.t_valid_s = 512.25;
@@ -85,10 +89,16 @@ void BM_TelemetryFrameSealOpen(benchmark::State& state) {
   std::uint32_t counter = 0;
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const comms::WireResult s = comms::encodeMeasurementFrame(m, protocol::Party::kTauv, protocol::Party::kDs,
-                                                              ++counter, 1, p.keys[0].key, buf, sizeof buf);
-    const comms::WireResult r =
-        comms::decodeMeasurementFrame(buf, s.bytes, p.keys.data(), p.key_count, protocol::Party::kDs, out, sender);
+    const comms::WireResult s = precomputed
+                                    ? comms::encodeMeasurementFrame(m, protocol::Party::kTauv, protocol::Party::kDs,
+                                                                    ++counter, 1, key_state, buf, sizeof buf)
+                                    : comms::encodeMeasurementFrame(m, protocol::Party::kTauv, protocol::Party::kDs,
+                                                                    ++counter, 1, p.keys[0].key, buf, sizeof buf);
+    const comms::WireResult r = precomputed
+                                    ? comms::decodeMeasurementFrame(buf, s.bytes, p.keys.data(), &key_state,
+                                                                    p.key_count, protocol::Party::kDs, out, sender)
+                                    : comms::decodeMeasurementFrame(buf, s.bytes, p.keys.data(), p.key_count,
+                                                                    protocol::Party::kDs, out, sender);
     if (!r.ok() || window.check(r.counter) != comms::WireStatus::kOk) state.SkipWithError("telemetry refused");
     window.commit(r.counter);
     bytes = s.bytes;
@@ -97,9 +107,13 @@ void BM_TelemetryFrameSealOpen(benchmark::State& state) {
   state.counters["frame_bytes"] = static_cast<double>(bytes);
 }
 
+void BM_TelemetryFrameSealOpen(benchmark::State& s) { telemetrySealOpen(s, true); }
+void BM_TelemetryFrameSealOpenStateless(benchmark::State& s) { telemetrySealOpen(s, false); }
+
 BENCHMARK(BM_WireHeartbeatSealOpen);
 BENCHMARK(BM_WireDockingRequestSealOpen);
 BENCHMARK(BM_WireTrajectory16SealOpen);
 BENCHMARK(BM_TelemetryFrameSealOpen);
+BENCHMARK(BM_TelemetryFrameSealOpenStateless);
 
 }  // namespace
