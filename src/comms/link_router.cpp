@@ -35,6 +35,8 @@ Status LinkRouter::configure(const RouterParams& p, Link* const* links, std::siz
     links_[i] = links[i];
   }
   params_ = p;
+  key_states_ = {};
+  for (std::size_t i = 0; i < p.wire.key_count && i < kMaxKeys; ++i) makeKeyState(p.wire.keys[i].key, key_states_[i]);
   link_count_ = n;
   current_ = {};
   windows_ = {};
@@ -237,11 +239,11 @@ bool LinkRouter::poll(double t_s, const LinkGeometry& g, RoutedFrame& out) noexc
       Party sender = Party::kCount;
       WireResult w;
       if (isMeasurementFrame(scratch_.bytes.data(), scratch_.size)) {
-        w = decodeMeasurementFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(),
+        w = decodeMeasurementFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), key_states_.data(),
                                    params_.wire.key_count, self, fix_, sender);
       } else {
-        w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), params_.wire.key_count, self,
-                        message_);
+        w = decodeFrame(scratch_.bytes.data(), scratch_.size, params_.wire.keys.data(), key_states_.data(),
+                        params_.wire.key_count, self, message_);
         sender = message_.header.sender;
       }
       if (!w.ok()) {
@@ -254,12 +256,14 @@ bool LinkRouter::poll(double t_s, const LinkGeometry& g, RoutedFrame& out) noexc
       }
       if (sender != l->other(self)) {
         ++stats_.wrong_sender;
+        ++stats_.per_link[static_cast<std::size_t>(l->kind())].rx_discarded;
         continue;
       }
       ReplayWindow& win = windows_[static_cast<std::size_t>(sender)];
       const WireStatus seen = win.check(w.counter);
       if (seen != WireStatus::kOk) {
         ++(seen == WireStatus::kReplay ? stats_.duplicates : stats_.stale);
+        ++stats_.per_link[static_cast<std::size_t>(l->kind())].rx_discarded;
         continue;
       }
       win.commit(w.counter);

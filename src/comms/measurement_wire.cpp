@@ -4,6 +4,7 @@
 #include <sodium.h>
 
 #include <cmath>
+#include <cstring>
 
 namespace mobidock::comms {
 namespace {
@@ -12,11 +13,15 @@ using estimation::Measurement;
 using estimation::MeasurementKind;
 using protocol::Party;
 
+/// The one vessel that sends a kind: telemetry is the TAUV's own navigation, a USBL fix of
+/// the TAUV the SV's (measurement_wire.hpp).
+constexpr Party senderOf(bool telemetry) noexcept { return telemetry ? Party::kTauv : Party::kSv; }
+
 constexpr double kLatLonScale = 1e7;      // [1/deg]
 constexpr double kMmScale = 1000.0;       // [1/m], [1/(m/s)]
 constexpr double kCmScale = 100.0;        // [1/m]: position sigmas, up to 655.35 m
 constexpr double kQuatScale = 32767.0;    // [-]
-constexpr double kAngleSigmaScale = 1e5;  // [1/rad]
+constexpr double kAngleSigmaScale = 1e4;  // [1/rad]: angle sigmas, up to 6.5535 rad (> 2 pi)
 
 WireResult fail(WireStatus s, WireField f = WireField::kNone) noexcept {
   WireResult r;
@@ -53,6 +58,19 @@ bool quantize(double x, double scale, double lo, double hi, std::int64_t& raw) n
   return true;
 }
 
+/// A sigma: rounded up to the next step (never sent smaller than stated: the DS must not be
+/// told a sensor is better than it is), within 1e-6 of a step taken as on it (so a decoded
+/// sigma re-encodes to itself); a positive sigma is at least one step; 0 stays 0. In [0,
+/// 65535] steps (NaN fails).
+bool quantizeSigma(double x, double scale, std::int64_t& raw) noexcept {
+  if (!(x >= 0.0)) return false;
+  double q = std::ceil(x * scale - 1e-6);
+  if (x > 0.0 && q < 1.0) q = 1.0;
+  if (!(q >= 0.0 && q <= 65535.0)) return false;
+  raw = static_cast<std::int64_t>(q);
+  return true;
+}
+
 /// A failure that keeps the frame counter read from the header.
 WireResult withCounter(WireResult r, WireStatus s, WireField f = WireField::kNone) noexcept {
   r.status = s;
@@ -60,22 +78,34 @@ WireResult withCounter(WireResult r, WireStatus s, WireField f = WireField::kNon
   return r;
 }
 
-void tag16(const std::uint8_t* in, std::size_t n, const WireKeyBytes& key, std::uint8_t* out) noexcept {
+static_assert(sizeof(crypto_auth_hmacsha512256_state) == sizeof(WireKeyState::bytes), "WireKeyState holds the state");
+static_assert(alignof(crypto_auth_hmacsha512256_state) <= alignof(WireKeyState), "and is aligned for it");
+
+/// HMAC-SHA-512-256 of `n` bytes truncated to kTagBytes: with `state` (makeKeyState of the
+/// key) if given, else keyed afresh with `key`. Both give the same tag.
+void tag16(const std::uint8_t* in, std::size_t n, const WireKeyBytes* key, const WireKeyState* state,
+           std::uint8_t* out) noexcept {
   unsigned char full[crypto_auth_hmacsha512256_BYTES];
-  crypto_auth_hmacsha512256(full, in, n, key.data());
+  if (state != nullptr) {
+    crypto_auth_hmacsha512256_state st;
+    std::memcpy(&st, state->bytes.data(), sizeof st);
+    crypto_auth_hmacsha512256_update(&st, in, n);
+    crypto_auth_hmacsha512256_final(&st, full);
+    sodium_memzero(&st, sizeof st);
+  } else {
+    crypto_auth_hmacsha512256(full, in, n, key->data());
+  }
   for (std::size_t i = 0; i < kTagBytes; ++i) out[i] = full[i];
   sodium_memzero(full, sizeof full);
 }
 
-}  // namespace
-
-WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
-                                  std::uint8_t key_id, const WireKeyBytes& key, std::uint8_t* out,
-                                  std::size_t cap) noexcept {
+/// The encoder; exactly one of `key`, `state` is non-null (the public overloads).
+WireResult encodeWith(const Measurement& m, Party sender, Party recipient, std::uint32_t counter, std::uint8_t key_id,
+                      const WireKeyBytes* key, const WireKeyState* state, std::uint8_t* out, std::size_t cap) noexcept {
   const bool telemetry = m.kind == MeasurementKind::kTelemetry;
   if (!telemetry && m.kind != MeasurementKind::kUsblGeographic) return fail(WireStatus::kBadType);
   const auto s = static_cast<std::uint8_t>(sender), to = static_cast<std::uint8_t>(recipient);
-  if (s >= protocol::kPartyCount) return fail(WireStatus::kBadField, WireField::kSender);
+  if (sender != senderOf(telemetry)) return fail(WireStatus::kBadField, WireField::kSender);
   if (to >= protocol::kPartyCount || to == s) return fail(WireStatus::kBadField, WireField::kRecipient);
   if (counter == 0) return fail(WireStatus::kBadField, WireField::kFrameCounter);
   const std::size_t total = telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes;
@@ -89,8 +119,7 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     return fail(WireStatus::kBadField, WireField::kFixLongitude);
   if (!quantize(m.geodetic.altitude_m, kMmScale, -2147483648.0, 2147483647.0, alt))
     return fail(WireStatus::kBadField, WireField::kTauvDepth);
-  if (!quantize(m.position_sigma_m, kCmScale, 0.0, 65535.0, pos_sigma))
-    return fail(WireStatus::kBadField, WireField::kFixSigma);
+  if (!quantizeSigma(m.position_sigma_m, kCmScale, pos_sigma)) return fail(WireStatus::kBadField, WireField::kFixSigma);
   std::int64_t q[4] = {0, 0, 0, 0}, v[3] = {0, 0, 0}, vel_sigma = 0, ang_sigma = 0;
   if (telemetry) {
     const geo::Quat o = m.pose.orientation;
@@ -101,8 +130,8 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
     for (int i = 0; i < 3; ++i)
       if (!quantize(m.velocity[i], kMmScale, -32768.0, 32767.0, v[i]))
         return fail(WireStatus::kBadField, WireField::kTauvSpeed);
-    if (!quantize(m.velocity_sigma_mps, kMmScale, 0.0, 65535.0, vel_sigma) ||
-        !quantize(m.angle_sigma_rad, kAngleSigmaScale, 0.0, 65535.0, ang_sigma))
+    if (!quantizeSigma(m.velocity_sigma_mps, kMmScale, vel_sigma) ||
+        !quantizeSigma(m.angle_sigma_rad, kAngleSigmaScale, ang_sigma))
       return fail(WireStatus::kBadField, WireField::kFixSigma);
   }
 
@@ -128,15 +157,16 @@ WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party reci
   } else {
     put16(p, static_cast<std::uint16_t>(pos_sigma));
   }
-  tag16(out, total - kTagBytes, key, p);
+  tag16(out, total - kTagBytes, key, state, p);
   WireResult r;
   r.bytes = total;
   r.counter = counter;
   return r;
 }
 
-WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
-                                  Party self, Measurement& out, Party& sender) noexcept {
+/// The decoder; `states` index-parallel to `keys`, or nullptr for the stateless path.
+WireResult decodeWith(const std::uint8_t* in, std::size_t n, const WireKey* keys, const WireKeyState* states,
+                      std::size_t key_count, Party self, Measurement& out, Party& sender) noexcept {
   if (in == nullptr || n < kFrameHeaderBytes) return fail(WireStatus::kTruncated);
   const std::uint8_t* p = in;
   const std::uint8_t wire_version = *p++, protocol_version = *p++, type = *p++, s = *p++, key_id = *p++;
@@ -152,15 +182,21 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   if (length != n || length != (telemetry ? kTelemetryFrameBytes : kUsblFixFrameBytes))
     return fail(WireStatus::kBadLength);
   const WireKeyBytes* key = nullptr;
-  for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i)
-    if (keys[i].id == key_id) key = &keys[i].key;
+  const WireKeyState* state = nullptr;
+  for (std::size_t i = 0; i < key_count && i < kMaxKeys; ++i) {
+    if (keys[i].id == key_id) {
+      key = &keys[i].key;
+      state = states != nullptr ? &states[i] : nullptr;
+    }
+  }
   if (key == nullptr) return fail(WireStatus::kUnknownKey);
   std::uint8_t expect[kTagBytes];
-  tag16(in, length - kTagBytes, *key, expect);
+  tag16(in, length - kTagBytes, key, state, expect);
   if (sodium_memcmp(expect, in + length - kTagBytes, kTagBytes) != 0) return fail(WireStatus::kBadMac);
   WireResult r;
   r.counter = counter;
   if (counter == 0) return withCounter(r, WireStatus::kBadField, WireField::kFrameCounter);
+  if (static_cast<Party>(s) != senderOf(telemetry)) return withCounter(r, WireStatus::kBadField, WireField::kSender);
   if (to >= protocol::kPartyCount || to == s) return withCounter(r, WireStatus::kBadField, WireField::kRecipient);
   if (static_cast<Party>(to) != self) return withCounter(r, WireStatus::kWrongRecipient);
 
@@ -191,6 +227,31 @@ WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const W
   sender = static_cast<Party>(s);
   r.bytes = length;
   return r;
+}
+
+}  // namespace
+
+WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
+                                  std::uint8_t key_id, const WireKeyBytes& key, std::uint8_t* out,
+                                  std::size_t cap) noexcept {
+  return encodeWith(m, sender, recipient, counter, key_id, &key, nullptr, out, cap);
+}
+
+WireResult encodeMeasurementFrame(const Measurement& m, Party sender, Party recipient, std::uint32_t counter,
+                                  std::uint8_t key_id, const WireKeyState& key_state, std::uint8_t* out,
+                                  std::size_t cap) noexcept {
+  return encodeWith(m, sender, recipient, counter, key_id, nullptr, &key_state, out, cap);
+}
+
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
+                                  Party self, Measurement& out, Party& sender) noexcept {
+  return decodeWith(in, n, keys, nullptr, key_count, self, out, sender);
+}
+
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys,
+                                  const WireKeyState* key_states, std::size_t key_count, Party self, Measurement& out,
+                                  Party& sender) noexcept {
+  return decodeWith(in, n, keys, key_states, key_count, self, out, sender);
 }
 
 }  // namespace mobidock::comms

@@ -4,6 +4,7 @@
 // moves it to the acoustic link for exactly that window; an acoustic loss of 50 % shows in the
 // counts; forged and corrupted frames put on the trial's links are rejected, counted and never
 // reach the DS; the CSV and the summary carry the link of each delivery and the counts.
+#include "../core/measurement_fixtures.hpp"
 #include "mobidock/comms/measurement_wire.hpp"
 #include "mobidock/config/yaml_reader.hpp"
 #include "mobidock/io/text_file.hpp"
@@ -269,68 +270,138 @@ TEST(TrialLinks, AForgedCancelIsRejectedAndTheDsDocks) {
                                   r.links.per_link[k(LinkKind::kAcoustic)].rejected_messages + 10u);
 }
 
-// The measurement frames (comms/measurement_wire.hpp): a round trip within half a step of each
-// field's resolution, every single-bit flip rejected, and neither decoder reads the other's.
-TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
-  comms::WireKeyBytes key{};
-  key.fill(0x11);
-  const comms::WireKey keys[] = {{7, key}};
-  estimation::Measurement m;
-  m.kind = estimation::MeasurementKind::kTelemetry;
-  m.t_valid_s = 123.4567;
-  m.geodetic = {53.50012345678, 8.10098765432, -20.12345};
-  m.pose.orientation = geo::quatFromRpy(0.01, -0.02, 1.2345);
-  m.velocity = Vec3(0.51234, -0.02049, 0.0031);
-  m.position_sigma_m = 0.5;
-  m.velocity_sigma_mps = 0.02;
-  m.angle_sigma_rad = 0.005;
-  std::array<std::uint8_t, comms::kMaxFrameBytes> buf{};
-  const comms::WireResult w =
-      comms::encodeMeasurementFrame(m, Party::kTauv, Party::kDs, 9, 7, key, buf.data(), buf.size());
-  ASSERT_TRUE(w.ok());
-  ASSERT_EQ(w.bytes, 64u);
-  estimation::Measurement d;
-  Party sender = Party::kCount;
-  ASSERT_TRUE(comms::decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kDs, d, sender).ok());
-  EXPECT_EQ(sender, Party::kTauv);
-  EXPECT_NEAR(d.t_valid_s, m.t_valid_s, 0.5e-3 + 1e-12);
-  EXPECT_NEAR(d.geodetic.latitude_deg, m.geodetic.latitude_deg, 0.5e-7 + 1e-12);
-  EXPECT_NEAR(d.geodetic.longitude_deg, m.geodetic.longitude_deg, 0.5e-7 + 1e-12);
-  EXPECT_NEAR(d.geodetic.altitude_m, m.geodetic.altitude_m, 0.5e-3 + 1e-12);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(d.velocity[i], m.velocity[i], 0.5e-3 + 1e-12);
-  EXPECT_LT(d.pose.orientation.angularDistance(m.pose.orientation), 1e-4);  // 4 components at 1/32767
-  EXPECT_EQ(d.position_sigma_m, 0.5);
-  EXPECT_EQ(d.velocity_sigma_mps, 0.02);
-  EXPECT_NEAR(d.angle_sigma_rad, 0.005, 1e-12);
-  EXPECT_EQ(comms::decodeMeasurementFrame(buf.data(), w.bytes, keys, 1, Party::kSv, d, sender).status,
-            comms::WireStatus::kWrongRecipient);
-  protocol::Message msg;
-  EXPECT_EQ(comms::decodeFrame(buf.data(), w.bytes, keys, 1, Party::kDs, msg).status, comms::WireStatus::kBadType);
-  int accepted = 0;
-  for (std::size_t bit = 0; bit < 8 * w.bytes; ++bit) {
-    auto f = buf;
-    f[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
-    accepted += comms::decodeMeasurementFrame(f.data(), w.bytes, keys, 1, Party::kDs, d, sender).ok();
+// Every frame a router or inject() put on a link is accounted for once at the end of
+// protocol/open_water.yaml: sent + injected = delivered + rejected + discarded + dropped +
+// in flight at the end, per link; and the new totals add up.
+TEST(TrialLinks, EveryFrameOnALinkIsAccountedFor) {
+  Trial trial(loadScenario(kDir + "protocol/open_water.yaml"), TrialOptions{});
+  while (trial.step()) {
   }
-  EXPECT_EQ(accepted, 0);
-  // The SV's fix: 46 bytes; a protocol frame is not one.
-  estimation::Measurement fix;
-  fix.kind = estimation::MeasurementKind::kUsblGeographic;
-  fix.t_valid_s = 5.0;
-  fix.geodetic = {-33.9, 151.2, -35.0};
-  fix.position_sigma_m = 15.5;
-  const comms::WireResult wf =
-      comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size());
-  ASSERT_TRUE(wf.ok());
-  EXPECT_EQ(wf.bytes, 46u);
-  ASSERT_TRUE(comms::decodeMeasurementFrame(buf.data(), wf.bytes, keys, 1, Party::kDs, d, sender).ok());
-  EXPECT_EQ(d.kind, estimation::MeasurementKind::kUsblGeographic);
-  EXPECT_EQ(d.position_sigma_m, 15.5);
-  EXPECT_EQ(comms::encodeMeasurementFrame(fix, Party::kSv, Party::kSv, 1, 7, key, buf.data(), buf.size()).field,
-            comms::WireField::kRecipient);
-  fix.geodetic.latitude_deg = 91.0;
-  EXPECT_EQ(comms::encodeMeasurementFrame(fix, Party::kSv, Party::kDs, 1, 7, key, buf.data(), buf.size()).field,
-            comms::WireField::kFixLatitude);
+  const TransportResult& t = trial.result().links;
+  std::uint64_t sent = 0;
+  for (std::size_t i = 0; i < comms::kLinkKindCount; ++i) {
+    const LinkUse& u = t.per_link[i];
+    EXPECT_EQ(u.sent_messages + u.injected_messages, u.delivered_messages + u.rejected_messages + u.discarded_messages +
+                                                         u.dropped_messages + u.in_flight_at_end)
+        << comms::kLinkKindNames[i] << ": sent " << u.sent_messages << ", delivered " << u.delivered_messages
+        << ", dropped " << u.dropped_messages << ", discarded " << u.discarded_messages << ", in flight "
+        << u.in_flight_at_end;
+    sent += u.sent_messages;
+  }
+  EXPECT_GT(sent, 100u);
+  std::uint64_t discarded = 0;
+  for (const LinkUse& u : t.per_link) discarded += u.discarded_messages;
+  EXPECT_EQ(discarded, t.duplicates + t.stale + t.wrong_sender);
+  EXPECT_EQ(t.encode_failed, 0u);
+  EXPECT_EQ(t.bad_time + t.time_backwards, 0u);
+  EXPECT_EQ(t.wrong_sender, 0u);
+}
+
+// A protocol frame dropped in flight when every link went down is held for its re-send:
+// protocolInFlight() counts it until a link is back and the router has sent it again.
+TEST(TrialLinks, ProtocolInFlightCountsAFrameHeldAsDropped) {
+  LinksScenario s;
+  s.outages.push_back(LinkOutage{LinkKind::kCount, 0.2, 10.0});
+  TrialLinks links;
+  ASSERT_TRUE(links.configure(s, 7));
+  const Vec3 ds(0.0, 0.0, -10.0), tauv(300.0, 0.0, -10.0), sv(0.0, 0.0, 0.0);  // acoustic only
+  (void)links.update(0.0, ds, tauv, sv, false);
+  protocol::Outgoing o;
+  o.message.header.sender = Party::kDs;
+  o.message.header.seq = 1;
+  o.message.body = protocol::Heartbeat{};
+  o.to_mask = 1u << static_cast<unsigned>(Party::kTauv);
+  links.sendProtocol(o, 0.0);
+  EXPECT_EQ(links.protocolInFlight(), 1u);  // under way: 300 m at 1500 m/s alone is 0.2 s
+  TrialDelivery d;
+  (void)links.update(0.5, ds, tauv, sv, false);
+  EXPECT_FALSE(links.next(Party::kTauv, 0.5, d));  // the acoustic link is down: the frame is dropped
+  EXPECT_EQ(links.result().per_link[k(LinkKind::kAcoustic)].dropped_messages, 1u);
+  EXPECT_EQ(links.protocolInFlight(), 1u);  // held for its re-send, not gone
+  (void)links.update(10.5, ds, tauv, sv, false);
+  EXPECT_FALSE(links.next(Party::kDs, 10.5, d));  // the DS's router sends it again
+  EXPECT_EQ(links.router(Party::kDs).stats().resent, 1u);
+  EXPECT_EQ(links.protocolInFlight(), 1u);
+  bool delivered = false;
+  for (double t = 10.6; t < 14.0 && !delivered; t += 0.1) {
+    (void)links.update(t, ds, tauv, sv, false);
+    delivered = links.next(Party::kTauv, t, d);
+  }
+  EXPECT_TRUE(delivered);
+  EXPECT_EQ(links.protocolInFlight(), 0u);
+}
+
+// A replay (Sec. IV-B: anyone with a modem can record and resend): the TAUV's last telemetry
+// frame, injected unchanged on the optical link (lossless here) ten times, is dropped by the
+// DS's replay window each time (duplicates + 10) and never delivered again.
+TEST(TrialLinks, AReplayedTelemetryFrameIsCountedAsADuplicateAndNotDelivered) {
+  Trial trial(paperWith("links:\n  optical: {loss_near: 0, loss_at_range: 0}\n"), TrialOptions{});
+  while (trial.step() && trial.sample().t_s < 20.0) {
+  }
+  ASSERT_GE(trial.sample().t_s, 20.0);
+  const TransportResult before = trial.links().result();
+  std::size_t n = 0;
+  const auto& last = trial.links().lastTelemetryFrame(n);
+  ASSERT_EQ(n, comms::kTelemetryFrameBytes);
+  const std::array<std::uint8_t, comms::kMaxFrameBytes> copy = last;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(trial.links().inject(LinkKind::kOptical, Party::kTauv, Party::kDs, copy.data(), n),
+              comms::LinkSendStatus::kQueued);
+  }
+  for (int i = 0; i < 20 && trial.step(); ++i) {
+  }
+  const TransportResult after = trial.links().result();
+  EXPECT_EQ(after.duplicates + after.stale - before.duplicates - before.stale, 10u);
+  EXPECT_EQ(after.rejected, before.rejected);
+  // Every telemetry frame sealed in the window crossed the lossless optical link once; none
+  // of the copies was delivered on top (at most the one sealed last is still in the air).
+  const std::uint64_t sent = after.telemetry_sent - before.telemetry_sent;
+  const std::uint64_t delivered = after.telemetry_delivered - before.telemetry_delivered;
+  EXPECT_LE(delivered, sent + 1);
+  EXPECT_GE(delivered + 1, sent);
+  EXPECT_GT(sent, 5u);
+  EXPECT_EQ(after.per_link[k(LinkKind::kOptical)].discarded_messages -
+                before.per_link[k(LinkKind::kOptical)].discarded_messages,
+            10u);
+}
+
+// The delay is real: over the acoustic link alone (optical range 1 m, the TAUV 300 m from
+// the DS), each telemetry the DS receives keeps the validity time it was sent with (within
+// the wire's 1 ms step) and arrives, by hand from config/links.yaml's acoustic defaults,
+// 0.3 s modem latency + 64 x 8 / 900 s on the air + 300 / 1500 s of sound after the TAUV
+// handed it over, 1 s of processing after its validity time: 2.068889 s in all.
+TEST(TrialLinks, AcousticTelemetryArrivesAfterTheModemAirAndSoundDelays) {
+  LinksScenario s;
+  s.params.optical.range_m = 1.0;
+  s.params.acoustic.loss_near = s.params.acoustic.loss_at_range = 0.0;
+  TrialLinks links;
+  ASSERT_TRUE(links.configure(s, 3));
+  const Vec3 ds(0.0, 0.0, -10.0), tauv(300.0, 0.0, -10.0), sv(0.0, 0.0, 0.0);
+  const double processing_s = 1.0;
+  const double expect_s = processing_s + 0.3 + 64.0 * 8.0 / 900.0 + 300.0 / 1500.0;
+  int delivered = 0;
+  for (int step = 0; step <= 600; ++step) {
+    const double t = 0.05 * step;
+    (void)links.update(t, ds, tauv, sv, false);
+    if (step % 2 == 0 && t >= processing_s) {  // a 10 Hz navigation sample, handed over 1 s later
+      estimation::Measurement m = comms::test::sampleTelemetry();
+      m.t_valid_s = t - processing_s;
+      (void)links.offerTelemetry(m, t);
+    }
+    TrialDelivery d;
+    while (links.next(Party::kDs, t, d)) {
+      ASSERT_TRUE(d.is_measurement);
+      ASSERT_EQ(d.via, LinkKind::kAcoustic);
+      // Sent values lie on the 0.1 s grid of the samples.
+      EXPECT_NEAR(d.fix.t_valid_s, 0.1 * std::round(d.fix.t_valid_s / 0.1), 0.5e-3);
+      EXPECT_NEAR(d.fix.t_arrival_s - d.fix.t_valid_s, expect_s, 0.5e-3) << "valid at " << d.fix.t_valid_s;
+      EXPECT_GE(d.fix.t_arrival_s - d.fix.t_valid_s, expect_s - 0.5e-3);
+      ++delivered;
+    }
+  }
+  // 29 s of samples at the acoustic link's 0.5 Hz: 15 frames, the last still in the air.
+  EXPECT_GE(delivered, 13);
+  EXPECT_EQ(links.result().per_link[k(LinkKind::kOptical)].sent_messages, 0u);
 }
 
 std::string loadError(const std::string& yaml) {
@@ -396,6 +467,49 @@ TEST(LinksKeys, BadValuesAndUnknownKeysNameTheKey) {
     const std::string e = loadError(yaml);
     EXPECT_NE(e.find(key), std::string::npos) << "expected an error naming " << key << ", got: '" << e << "'\n" << yaml;
   }
+}
+
+// filter.history_s must cover a telemetry frame's sensor latency plus its worst link delay:
+// by hand with the defaults, acoustic 0.3 + 64 x 8 / 900 + 3000 / 1500 = 2.869 s, so with the
+// 1.0 s processing latency and the 1 s margin it needs 4.869 s; the SV fix (46 B, 2 s latency)
+// needs 2 + 0.3 + 0.409 + 2 + 1 = 5.709 s.
+TEST(LinksKeys, HistoryMustCoverTheWorstLinkDelay) {
+  const std::string file = kDir + "constant_velocity.yaml";
+  const std::string text = *io::readTextFile(file);
+  const auto err = [&](const std::string& extra) {
+    try {
+      (void)parseScenario(text + extra, file);
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(err("filter: {history_s: 5.8}\n"), "");
+  EXPECT_NE(err("filter: {history_s: 5.6}\n").find("sensors.sv_usbl latency (2 s) + its worst link delay (2.70889 s"),
+            std::string::npos)
+      << err("filter: {history_s: 5.6}\n");
+  // The telemetry's processing latency raised to 4 s: it needs 4 + 2.869 + 1 = 7.869 s.
+  const std::string slow = "telemetry: {rate_hz: 10, latency_s: 4.0}";
+  const std::size_t at = text.find("telemetry: {rate_hz: 10, latency_s: 1.0}");
+  ASSERT_NE(at, std::string::npos);
+  const std::string slow_text = text.substr(0, at) + slow + text.substr(at + slow.size());
+  const auto errSlow = [&](const std::string& extra) {
+    try {
+      (void)parseScenario(slow_text + extra, file);
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(
+      errSlow("filter: {history_s: 7.8}\n").find("sensors.telemetry latency (4 s) + its worst link delay (2.86889 s"),
+      std::string::npos)
+      << errSlow("filter: {history_s: 7.8}\n");
+  EXPECT_EQ(errSlow("filter: {history_s: 7.9}\n"), "");
+  // A longer acoustic range: 2 + 0.3 + 0.409 + 6000 / 1500 + 1 = 7.709 s for the SV fix.
+  EXPECT_NE(err("links:\n  acoustic: {range_m: 6000}\nfilter: {history_s: 7.6}\n").find("filter.history_s"),
+            std::string::npos);
+  EXPECT_EQ(err("links:\n  acoustic: {range_m: 6000}\nfilter: {history_s: 7.8}\n"), "");
 }
 
 }  // namespace

@@ -16,8 +16,10 @@
 ///   telemetry (type 0x40), body 36 bytes, frame 64 bytes (one acoustic frame):
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg] (about 11 mm, as MAVLink's
 ///     GLOBAL_POSITION_INT); altitude i32 [mm]; orientation quaternion w, x, y, z i16
-///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [cm]; velocity_sigma u16
-///     [mm/s]; angle_sigma u16 [1e-5 rad] (a sigma of 0, a perfect sensor, is carried as 0)
+///     [1/32767]; velocity ENU 3 x i16 [mm/s]; position_sigma u16 [cm] (up to 655.35 m);
+///     velocity_sigma u16 [mm/s] (up to 65.535 m/s); angle_sigma u16 [1e-4 rad] (up to
+///     6.5535 rad, beyond 2 pi). Sigmas are rounded up to their step, never down, and a
+///     positive sigma is at least one step; a sigma of 0 (a perfect sensor) is carried as 0
 ///   usbl fix (type 0x41), body 18 bytes, frame 46 bytes:
 ///     t_valid u32 [ms]; latitude, longitude i32 [1e-7 deg]; altitude i32 [mm];
 ///     position_sigma u16 [cm]
@@ -25,7 +27,8 @@
 /// Each resolution is far below the sensor's own noise (telemetry 0.5 m, 0.02 m/s, 0.005 rad;
 /// SV USBL 0.5 m plus 0.5 % of range): docs/comms.md states the comparison.
 ///
-/// Real-time safety: both functions are noexcept, allocate nothing, read no clock; no loop.
+/// Real-time safety: every function here is noexcept, allocates nothing and reads no clock; the
+/// only loops are over the fixed fields and the key search (at most kMaxKeys).
 
 #include "mobidock/comms/wire.hpp"
 #include "mobidock/estimation/measurements.hpp"
@@ -49,7 +52,10 @@ constexpr bool isMeasurementFrame(const std::uint8_t* in, std::size_t n) noexcep
 }
 
 /// A frame for `m` (kind kTelemetry or kUsblGeographic) from `sender` to `recipient`, with the
-/// given counter (> 0) and key. kBadType for another kind; kBadField naming the field that
+/// given counter (> 0) and key. Each kind has one sender: telemetry only the TAUV, a USBL fix
+/// only the SV (else kBadField, WireField::kSender; the decoder refuses such a frame the same
+/// way after its tag check, so the router counts it as rejected, bad_field). kBadType for
+/// another kind; kBadField naming the field that
 /// cannot be represented (stamp, latitude, longitude, altitude, orientation, a velocity, a
 /// sigma beyond its u16).
 WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
@@ -61,5 +67,18 @@ WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Pa
 /// success; the result's counter is the frame's once its header was read.
 WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys, std::size_t key_count,
                                   protocol::Party self, estimation::Measurement& out, protocol::Party& sender) noexcept;
+
+/// encodeMeasurementFrame tagging with `key_state` (makeKeyState, wire.hpp, of the key
+/// `key_id` names), as WireEndpoint does: the same frame, two SHA-512 compressions fewer. The
+/// key-bytes overload above keys the HMAC afresh per tag (the tests' independent comparison).
+WireResult encodeMeasurementFrame(const estimation::Measurement& m, protocol::Party sender, protocol::Party recipient,
+                                  std::uint32_t counter, std::uint8_t key_id, const WireKeyState& key_state,
+                                  std::uint8_t* out, std::size_t cap) noexcept;
+
+/// decodeMeasurementFrame with each key's precomputed state: `key_states[i]` is makeKeyState
+/// of `keys[i].key` (index-parallel, `key_count` of each). The same result as above.
+WireResult decodeMeasurementFrame(const std::uint8_t* in, std::size_t n, const WireKey* keys,
+                                  const WireKeyState* key_states, std::size_t key_count, protocol::Party self,
+                                  estimation::Measurement& out, protocol::Party& sender) noexcept;
 
 }  // namespace mobidock::comms
