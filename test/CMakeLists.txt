@@ -113,6 +113,7 @@ gtest_discover_tests(mobidock_planning_tests DISCOVERY_TIMEOUT 60)
 add_executable(mobidock_onboard_peer_tests
   onboard/tauv_onboard_test.cpp
   onboard/sv_onboard_test.cpp
+  onboard/sv_check_equivalence_test.cpp
   onboard/three_party_test.cpp
   onboard/three_party_alloc_test.cpp
   onboard/tauv_onboard_safety_test.cpp

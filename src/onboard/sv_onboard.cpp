@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace mobidock::onboard {
@@ -24,12 +25,14 @@ using BPoint = bg::model::d2::point_xy<double>;
 using BPolygon = bg::model::polygon<BPoint>;
 
 struct SvOnboard::Geometry {
+  /// A polygon's axis-aligned bounding box and its vertex count (the work of an exact test).
+  struct Box {
+    double min_x, min_y, max_x, max_y;
+    std::uint32_t vertices;
+  };
   std::vector<BPolygon> no_go;
+  std::vector<Box> boxes;  // one per polygon
 };
-
-namespace {
-const std::vector<BPolygon> kNoPolygons;  // a moved-from instance checks against none
-}  // namespace
 
 namespace {
 
@@ -135,15 +138,27 @@ Status SvOnboard::configure(const SvOnboardParams& p) {
   if (Status s = machine_.configure(protocol::Party::kSv, pp); !s) return s;
   params_.protocol = pp;
   geometry_->no_go.clear();
+  geometry_->boxes.clear();
   for (const planning::NoGoPolygon& poly : p.no_go) {
     BPolygon b;
     std::size_t n = poly.vertices_in_local.size();
     if (n > 1 && poly.vertices_in_local.front() == poly.vertices_in_local.back()) --n;
-    for (std::size_t i = 0; i < n; ++i)
-      bg::append(b.outer(), BPoint(poly.vertices_in_local[i].x(), poly.vertices_in_local[i].y()));
+    Geometry::Box box{poly.vertices_in_local[0].x(), poly.vertices_in_local[0].y(), poly.vertices_in_local[0].x(),
+                      poly.vertices_in_local[0].y(), static_cast<std::uint32_t>(n)};
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = poly.vertices_in_local[i].x();
+      const double y = poly.vertices_in_local[i].y();
+      bg::append(b.outer(), BPoint(x, y));
+      box.min_x = std::min(box.min_x, x);
+      box.min_y = std::min(box.min_y, y);
+      box.max_x = std::max(box.max_x, x);
+      box.max_y = std::max(box.max_y, y);
+    }
     bg::correct(b);
     geometry_->no_go.push_back(std::move(b));
+    geometry_->boxes.push_back(box);
   }
+  job_active_ = false;
   has_nav_ = false;
   question_seq_ = 0;
   question_for_nav_ = false;
@@ -182,19 +197,34 @@ planning::MissionSite SvOnboard::site() const {
   return s;
 }
 
-bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& tether, SvCheck& c) const noexcept {
+bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& tether, SvCheck& c,
+                           std::uint64_t& units) const noexcept {
   // A sample stands for every point within margin_m of it (half the spacing along the path):
   // the tether and the site shrink by the margin, and a no-go polygon must be farther than it.
   Reason why = Reason::kNone;
+  ++units;
   for (std::size_t k = 0; k < tether.count && k < tether.xy.size(); ++k)
     if (std::hypot(x - tether.xy[k][0], y - tether.xy[k][1]) > params_.tether_length_m - margin_m)
       why = Reason::kTether;
   if (why == Reason::kNone &&
       std::hypot(x - params_.site_x_m, y - params_.site_y_m) > params_.site_radius_m - margin_m) {
     why = Reason::kMissionSite;
-  } else if (why == Reason::kNone) {
+  } else if (why == Reason::kNone && geometry_) {
     const BPoint p(x, y);
-    for (const BPolygon& poly : geometry_ ? geometry_->no_go : kNoPolygons) {
+    // A point farther than the margin from a polygon's bounding box is farther than it from
+    // the polygon inside, so only a point near the box is tested exactly. The slack (far
+    // above the rounding of the box distance, far below any margin that matters) leaves
+    // every case rounding could decide to the exact test, so the verdict is the exact one.
+    constexpr double kSlack_m = 1e-6;
+    const double reach = margin_m + kSlack_m;
+    for (std::size_t i = 0; i < geometry_->no_go.size(); ++i) {
+      const Geometry::Box& b = geometry_->boxes[i];
+      ++units;
+      const double dx = std::max(std::max(b.min_x - x, x - b.max_x), 0.0);
+      const double dy = std::max(std::max(b.min_y - y, y - b.max_y), 0.0);
+      if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;
+      units += b.vertices;
+      const BPolygon& poly = geometry_->no_go[i];
       if (bg::covered_by(p, poly) || (margin_m > 0.0 && bg::distance(p, poly) <= margin_m)) {
         why = Reason::kBorder;
         break;
@@ -219,7 +249,8 @@ SvCheck SvOnboard::checkRequest(const protocol::DockingRequest& r) const noexcep
     c.reason = Reason::kFault;
     return c;
   }
-  (void)pointFails(r.tauv.x_m, r.tauv.y_m, 0.0, Centres{}, c);
+  std::uint64_t units = 0;
+  (void)pointFails(r.tauv.x_m, r.tauv.y_m, 0.0, Centres{}, c, units);
   return c;
 }
 
@@ -227,11 +258,22 @@ SvCheck SvOnboard::checkTrajectory(const protocol::Trajectory& t, double sv_x_m,
   Centres tether;
   tether.xy[0] = {sv_x_m, sv_y_m};
   tether.count = 1;
-  return checkTrajectory(t, tether);
+  SvCheckJob job;
+  beginCheck(t, tether, job);
+  (void)advanceCheck(job, std::numeric_limits<std::uint64_t>::max());
+  return job.result;
 }
 
-SvCheck SvOnboard::checkTrajectory(const protocol::Trajectory& t, const Centres& tether) const noexcept {
-  SvCheck c;
+void SvOnboard::beginCheck(const protocol::Trajectory& t, const Centres& tether, SvCheckJob& job) const noexcept {
+  job.path = planning::Path();
+  job.tether = tether;
+  job.segment = 0;
+  job.sample = 0;
+  job.calls = 0;
+  job.units = 0;
+  job.finished = false;
+  SvCheck& c = job.result;
+  c = SvCheck();
   c.done = true;
   c.passed = true;
   c.subject = MsgType::kTrajectory;
@@ -242,36 +284,54 @@ SvCheck SvOnboard::checkTrajectory(const protocol::Trajectory& t, const Centres&
   any.turn_radius_min_m = 0.0;
   any.depth_min_m = 0.0;
   any.depth_max_m = 1e300;
-  planning::Path path;
   if (!protocol::Machine::trajectoryFeasible(t, any) ||
-      !planning::fromTrajectoryMessage(t, path, 1e300, 1e300).isOk()) {
+      !planning::fromTrajectoryMessage(t, job.path, 1e300, 1e300).isOk()) {
     c.passed = false;
     c.reason = Reason::kTrajectoryInfeasible;
-    return c;
+    job.finished = true;
   }
+}
+
+bool SvOnboard::advanceCheck(SvCheckJob& job, std::uint64_t budget) const noexcept {
+  if (job.finished) return true;
+  ++job.calls;
+  SvCheck& c = job.result;
+  std::uint64_t spent = 0;
   // Samples h = L / n apart along each segment (n = ceil(L / check_step_m), at most
   // kMaxSamplesPerSegment): every point of a line or an arc lies within h / 2 of a sample
   // (the straight distance is at most the arc length between them), so a sample that keeps
   // h / 2 inside the tether and the site and h / 2 away from every no-go polygon clears the
   // whole stretch it stands for. A segment longer than kMaxSamplesPerSegment steps would be
-  // sampled more coarsely than configured: that is not approved automatically (a human is asked).
-  for (int i = 0; i < path.count; ++i) {
-    const planning::PathSegment& s = path.segments[static_cast<std::size_t>(i)];
+  // sampled more coarsely than configured: that is not approved automatically (a human is
+  // asked). The loop ends: each pass moves one sample on, and there are at most
+  // kMaxPathSegments * (kMaxSamplesPerSegment + 1).
+  const int count = std::min(job.path.count, static_cast<int>(job.path.segments.size()));
+  while (job.segment < count) {
+    const planning::PathSegment& s = job.path.segments[static_cast<std::size_t>(job.segment)];
     const double want = std::ceil(s.length_m / params_.check_step_m);
     const int n = want < 1.0 ? 1 : (want > kMaxSamplesPerSegment ? kMaxSamplesPerSegment : static_cast<int>(want));
     const double h = s.length_m / n;
     c.spacing_m = std::max(c.spacing_m, h);
-    for (int k = 0; k <= n; ++k) {
-      const planning::Vec2 p = s.pointAt(s.length_m * k / n);
-      if (pointFails(p.x(), p.y(), 0.5 * h, tether, c)) return c;
+    const planning::Vec2 p = s.pointAt(s.length_m * job.sample / n);
+    if (pointFails(p.x(), p.y(), 0.5 * h, job.tether, c, spent)) break;
+    if (++job.sample > n) {
+      ++job.segment;
+      job.sample = 0;
+    }
+    if (spent >= budget && job.segment < count) {  // the verdict waits for the next call
+      job.units += spent;
+      return false;
     }
   }
-  if (c.spacing_m > params_.check_step_m) {
+  job.units += spent;
+  if (c.passed && c.spacing_m > params_.check_step_m) {
     c.passed = false;
     c.needs_human = true;
     c.reason = Reason::kTrajectoryInfeasible;
   }
-  return c;
+  c.steps = job.calls;
+  job.finished = true;
+  return true;
 }
 
 void SvOnboard::receive(const protocol::Message& m, double t_s) noexcept {
@@ -370,6 +430,10 @@ void SvOnboard::decide(const protocol::Outputs& mo, double t_s) noexcept {
   const MsgType subject = mo.held_subject;
   const std::uint16_t attempt = mo.attempt;
   const protocol::Message* held = machine_.heldMessage();
+  // A trajectory check under way continues only while this same message is held, checked
+  // and the module runs (otherwise it starts afresh).
+  const bool had_job = job_active_;
+  job_active_ = false;
   if (!needed || held == nullptr) {
     question_ = false;
     return;
@@ -405,14 +469,25 @@ void SvOnboard::decide(const protocol::Outputs& mo, double t_s) noexcept {
     } else if (subject == MsgType::kTrajectory && held->type() == MsgType::kTrajectory && nav_fresh) {
       // The tether about where the SV is now and where it was when it approved this
       // attempt's request (the DS planned around that one).
-      Centres tether;
-      tether.xy[0] = {nav_.x_m, nav_.y_m};
-      tether.count = 1;
-      if (approval_attempt_ == attempt) {
-        tether.xy[1] = {approval_sv_.x_m, approval_sv_.y_m};
-        tether.count = 2;
+      // The check spends kCheckBudgetPerStep per step; its verdict waits (at most
+      // kCheckMaxSteps steps), with the centres of the step it began in.
+      if (!had_job || job_attempt_ != attempt || job_seq_ != seq) {
+        Centres tether;
+        tether.xy[0] = {nav_.x_m, nav_.y_m};
+        tether.count = 1;
+        if (approval_attempt_ == attempt) {
+          tether.xy[1] = {approval_sv_.x_m, approval_sv_.y_m};
+          tether.count = 2;
+        }
+        beginCheck(std::get<protocol::Trajectory>(held->body), tether, job_);
+        job_attempt_ = attempt;
+        job_seq_ = seq;
       }
-      c = checkTrajectory(std::get<protocol::Trajectory>(held->body), tether);
+      if (!advanceCheck(job_, kCheckBudgetPerStep)) {
+        job_active_ = true;
+        return;
+      }
+      c = job_.result;
     }
     if (c.done) {
       out_.last_check = c;

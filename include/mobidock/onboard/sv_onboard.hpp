@@ -26,9 +26,12 @@
 /// every configured state.
 ///
 /// Real time: receive() and step() are noexcept, allocate nothing (Boost.Geometry's
-/// point-in-polygon test on polygons built at configure()), read no clock; their loops are
-/// bounded by kMaxPathSegments * (kMaxSamplesPerSegment + 1) * kMaxNoGoPolygons *
-/// kMaxNoGoVertices. configure() and transition() are set-up code.
+/// point-in-polygon test on polygons built at configure()), read no clock. A sample is tested
+/// exactly against a no-go polygon only when it lies within its margin of the polygon's
+/// bounding box (computed at configure()); the others cannot fail on it. step() spreads a
+/// trajectory check over steps: it spends about kCheckBudgetPerStep work units per step (see
+/// SvCheckJob) and the verdict waits until the check completes, at most kCheckMaxSteps steps.
+/// configure() and transition() are set-up code.
 
 #include "mobidock/lifecycle/lifecycle.hpp"
 #include "mobidock/onboard/mission_executive.hpp"
@@ -56,6 +59,18 @@ struct SvPolicyRule {
 inline constexpr int kMaxSamplesPerSegment = 64;
 inline constexpr std::size_t kMaxNoGoPolygons = 16;
 inline constexpr std::size_t kMaxNoGoVertices = 256;
+
+/// Work a trajectory check may spend in one step() before its verdict waits for the next. A
+/// unit is one sample's tether and site test, one polygon's bounding-box test, or one vertex
+/// of a polygon the sample is tested against exactly. A step stops once it has spent the
+/// budget, so it spends less than kCheckBudgetPerStep + kCheckMaxUnitsPerSample units.
+inline constexpr std::uint32_t kCheckBudgetPerStep = 65536;
+inline constexpr std::uint32_t kCheckMaxUnitsPerSample =
+    static_cast<std::uint32_t>(1 + kMaxNoGoPolygons + kMaxNoGoPolygons * kMaxNoGoVertices);
+inline constexpr std::uint32_t kCheckMaxUnits =
+    static_cast<std::uint32_t>(protocol::kMaxPathSegments * (kMaxSamplesPerSegment + 1) * kCheckMaxUnitsPerSample);
+/// The most steps a trajectory's verdict waits: each but the last spends at least the budget.
+inline constexpr std::uint32_t kCheckMaxSteps = (kCheckMaxUnits + kCheckBudgetPerStep - 1) / kCheckBudgetPerStep;
 
 struct SvOnboardParams {
   /// Timeouts, retries, failure policy, link-lost state. Its `sv` restrictions and `sv_rules`
@@ -95,9 +110,29 @@ struct SvCheck {
   /// the check could not decide: a segment needed more than kMaxSamplesPerSegment samples,
   /// so the spacing exceeds check_step_m (a human is asked, reason trajectory_infeasible)
   bool needs_human = false;
-  double spacing_m = 0.0;  ///< [m] the largest sample spacing h used (a sample clears h / 2 about it)
-  double worst_x_m = 0.0;  ///< [m] the first point that failed
+  double spacing_m = 0.0;   ///< [m] the largest sample spacing h used (a sample clears h / 2 about it)
+  std::uint32_t steps = 0;  ///< steps (SvOnboard::advanceCheck() calls) the verdict took
+  double worst_x_m = 0.0;   ///< [m] the first point that failed
   double worst_y_m = 0.0;
+};
+
+/// Tether centres a trajectory is checked against (the SV now, and at its request approval).
+struct SvTetherCentres {
+  std::array<std::array<double, 2>, 2> xy{};
+  std::size_t count = 0;
+};
+
+/// A trajectory check in progress, of fixed size: SvOnboard::beginCheck(), then
+/// SvOnboard::advanceCheck() until it returns true. step() runs one for a held trajectory.
+struct SvCheckJob {
+  planning::Path path;      ///< the trajectory, converted once
+  SvTetherCentres tether;   ///< fixed when the check began
+  int segment = 0;          ///< the next sample: segment index
+  int sample = 0;           ///< and sample index within it
+  bool finished = true;     ///< result holds the verdict
+  std::uint32_t calls = 0;  ///< advanceCheck() calls so far
+  std::uint64_t units = 0;  ///< work units spent so far
+  SvCheck result;
 };
 
 enum class SvStatus : std::uint8_t { kOk, kNotConfigured, kNoNavigation, kBadTime, kCount };
@@ -170,6 +205,11 @@ class SvOnboard {
   /// The automatic check of a trajectory against the tether about (sv_x_m, sv_y_m), the site
   /// and the no-go polygons. Real-time safe.
   SvCheck checkTrajectory(const protocol::Trajectory& t, double sv_x_m, double sv_y_m) const noexcept;
+  /// The same check, to be spread over calls: beginCheck() converts the trajectory (a path
+  /// that cannot be converted finishes at once), advanceCheck() spends at least `budget`
+  /// units (or finishes) and returns true when job.result holds the verdict. Real-time safe.
+  void beginCheck(const protocol::Trajectory& t, const SvTetherCentres& tether, SvCheckJob& job) const noexcept;
+  bool advanceCheck(SvCheckJob& job, std::uint64_t budget) const noexcept;
   /// The automatic check of a docking request (the TAUV's position: site, no-go). Real-time safe.
   SvCheck checkRequest(const protocol::DockingRequest& r) const noexcept;
 
@@ -180,13 +220,10 @@ class SvOnboard {
   void reply(ExecCommandKind k, ExecReply r) noexcept;
   void collect(const protocol::Outputs& mo) noexcept;
   void decide(const protocol::Outputs& mo, double t_s) noexcept;
-  /// Tether centres a trajectory is checked against (the SV now, and at its request approval).
-  struct Centres {
-    std::array<std::array<double, 2>, 2> xy{};
-    std::size_t count = 0;
-  };
-  SvCheck checkTrajectory(const protocol::Trajectory& t, const Centres& tether) const noexcept;
-  bool pointFails(double x, double y, double margin_m, const Centres& tether, SvCheck& c) const noexcept;
+  using Centres = SvTetherCentres;
+  /// Tests one point; `units` grows by the work spent (see kCheckBudgetPerStep).
+  bool pointFails(double x, double y, double margin_m, const Centres& tether, SvCheck& c,
+                  std::uint64_t& units) const noexcept;
   bool navFresh(double t_s) const noexcept;
 
   SvOnboardParams params_;
@@ -205,7 +242,12 @@ class SvOnboard {
   protocol::MsgType question_subject_ = protocol::MsgType::kNone;
   std::uint16_t question_attempt_ = 0;
   std::uint32_t question_seq_ = 0;  // the held message's sequence number
-  bool question_for_nav_ = false;   // asked only because the SV's navigation was missing
+  // The trajectory check step() runs, for the held message (attempt, seq).
+  SvCheckJob job_;
+  bool job_active_ = false;
+  std::uint16_t job_attempt_ = 0;
+  std::uint32_t job_seq_ = 0;
+  bool question_for_nav_ = false;  // asked only because the SV's navigation was missing
   SvOutputs out_;
 };
 
