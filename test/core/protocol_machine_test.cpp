@@ -4,6 +4,7 @@
 // bound, duplicates, reordering and delay, the lost link, the failure policies, the guards
 // and the refusals of bad parameters and bad messages.
 #include "mobidock/protocol/machine.hpp"
+#include "mobidock/planning/trajectory_message.hpp"
 #include "protocol_harness.hpp"
 
 #include <gtest/gtest.h>
@@ -669,6 +670,53 @@ TEST(ProtocolMachine, TrajectoryFeasibilityAgainstTheTauvsRestrictions) {
   EXPECT_FALSE(Machine::trajectoryFeasible(t, r));
   t.count = kMaxPathSegments + 1;
   EXPECT_FALSE(Machine::trajectoryFeasible(t, r));
+}
+
+// The default path (a 400 m line, then a half circle of 30 m) crossed the wire with 1 mm and
+// 0.1 mrad steps; by hand, per segment, 2 (sqrt(2) p + p / 2 + L h / 2 [+ p / 2 (2 + L / r)])
+// in position and 2 (h [+ p / 2 (1 / r + L / r^2)]) in yaw: the line's 43.828 mm and the
+// arc's 0.33805 mrad are the largest.
+constexpr double kLineJoinTolM = 2.0 * (1.4142135623730951e-3 + 0.5e-3 + 0.5 * 400.0 * 1e-4);
+constexpr double kArcJoinTolRad = 2.0 * (1e-4 + 0.5e-3 * (1.0 / 30.0 + 94.2477796076938 / 900.0));
+
+TEST(ProtocolMachine, TrajectoryJoinsWithinTheWireToleranceAreFeasibleAndBeyondAreNot) {
+  TauvRestrictions r;
+  r.turn_radius_min_m = 15.0;
+  Trajectory t = Script::defaultTrajectory();
+  ASSERT_NEAR(planning::wireJoinTolerance(t).position_m, kLineJoinTolM, 1e-12);
+  ASSERT_NEAR(planning::wireJoinTolerance(t).yaw_rad, kArcJoinTolRad, 1e-12);
+  for (const double dx : {-1.0, 1.0}) {
+    t = Script::defaultTrajectory();
+    t.segments[1].start_x_m = 400.0 + dx * (kLineJoinTolM - 1e-5);  // 10 um inside
+    EXPECT_TRUE(Machine::trajectoryFeasible(t, r)) << dx;
+    t.segments[1].start_x_m = 400.0 + dx * (kLineJoinTolM + 1e-5);  // 10 um beyond
+    EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
+    t = Script::defaultTrajectory();
+    t.segments[1].start_y_m = dx * (kLineJoinTolM + 1e-5);  // sideways
+    EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
+    t = Script::defaultTrajectory();
+    t.segments[1].heading_rad = dx * (kArcJoinTolRad - 1e-7);
+    EXPECT_TRUE(Machine::trajectoryFeasible(t, r)) << dx;
+    t.segments[1].heading_rad = dx * (kArcJoinTolRad + 1e-7);
+    EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
+  }
+}
+
+// A path whose segments do not join is refused with a reason before any acknowledgement
+// (it used to be acknowledged and then cancelled by the TAUV, which could not follow it);
+// one within the wire's tolerance docks.
+TEST(ProtocolMachine, TauvRefusesAPathThatDoesNotJoinBeforeAcknowledgingIt) {
+  Script s = perfect();
+  s.trajectory.segments[1].start_x_m = 400.0 + kLineJoinTolM + 1e-5;
+  RunResult r = run(s, true, true);
+  expectAll(r, State::kAwaitOperator, Outcome::kRejected);
+  EXPECT_EQ(r.reason[pi(kDs)], Reason::kTrajectoryInfeasible);
+  EXPECT_EQ(r.ended_by[pi(kDs)], kTauv);
+  for (const Message& m : r.sent) EXPECT_NE(m.type(), MsgType::kTrajectoryAck);
+  EXPECT_FALSE(r.visited(kTauv, State::kTrajectoryAcked));
+  s.trajectory.segments[1].start_x_m = 400.0 + kLineJoinTolM - 1e-5;
+  r = run(s);
+  expectAll(r, State::kDone, Outcome::kDone);
 }
 
 TEST(ProtocolMachine, ModalitiesAgainstTheTauvsRestrictions) {

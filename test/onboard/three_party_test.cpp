@@ -204,23 +204,31 @@ TEST(ThreePartyPeers, OperatorDenialOfTheAskedRequestRejects) {
   EXPECT_FALSE(r.visited(Party::kDs, protocol::State::kRequestReceived));
 }
 
-// The machine's feasibility guard does not check that segments join; the TAUV's follower
-// does, so the TAUV acknowledges such a path and then cancels with the reason.
-TEST(ThreePartyPeers, ATrajectoryWhoseSegmentsDoNotJoinIsCancelledByTheTauv) {
-  PeerScript s = lossy(openWater(), 17);
-  protocol::Trajectory& tr = s.trajectory_override;
-  tr.id = 9;
-  tr.count = 2;
-  tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, 100.0, 0.0, 10.0};
-  tr.segments[1] = protocol::PathSegment{protocol::SegmentKind::kLine, 100.0, 5.0, 0.0, 80.0, 0.0, 10.0};  // 5 m gap
-  const PeerResult r = runPeers(s);
-  expectAgreed(r, protocol::State::kAwaitOperator, Outcome::kAborted);
-  for (std::size_t p = 0; p < 3; ++p) {
-    EXPECT_EQ(r.reason[p], Reason::kTrajectoryInfeasible) << p;
-    EXPECT_EQ(r.ended_by[p], Party::kTauv) << p;
+// A path whose segments do not join (a 5 m gap) is refused before anyone acknowledges it:
+// by the SV's check, or, with the SV approving every trajectory, by the TAUV's feasibility
+// guard (Machine::trajectoryFeasible checks the joins to the wire's tolerance). It used to be
+// acknowledged by the TAUV and then cancelled, when its follower refused it.
+TEST(ThreePartyPeers, ATrajectoryWhoseSegmentsDoNotJoinIsRefusedBeforeItsAcknowledgement) {
+  for (const bool sv_checks : {true, false}) {
+    PeerScript s = lossy(openWater(), 17);
+    if (!sv_checks) s.sv.trajectory = SvPolicyRule{SvPolicy::kApprove, Reason::kOperator};
+    protocol::Trajectory& tr = s.trajectory_override;
+    tr.id = 9;
+    tr.count = 2;
+    tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, 100.0, 0.0, 10.0};
+    tr.segments[1] = protocol::PathSegment{protocol::SegmentKind::kLine, 100.0, 5.0, 0.0, 80.0, 0.0, 10.0};
+    const PeerResult r = runPeers(s);
+    expectAgreed(r, protocol::State::kAwaitOperator, Outcome::kRejected);
+    for (std::size_t p = 0; p < 3; ++p) {
+      EXPECT_EQ(r.reason[p], Reason::kTrajectoryInfeasible) << p;
+      EXPECT_EQ(r.ended_by[p], sv_checks ? Party::kSv : Party::kTauv) << p;
+    }
+    EXPECT_FALSE(r.visited(Party::kTauv, protocol::State::kTrajectoryAcked)) << sv_checks;
+    EXPECT_EQ(r.tauv_last.counters.paths_loaded, 0u);
+    if (sv_checks) {
+      EXPECT_EQ(r.sv_last.last_check.reason, Reason::kTrajectoryInfeasible);
+    }
   }
-  EXPECT_EQ(r.tauv_last.counters.paths_rejected, 1u);
-  EXPECT_EQ(r.tauv_last.counters.paths_loaded, 0u);
 }
 
 TEST(ThreePartyPeers, CancelByEachPartyInApproachDisengagesToTheSameFinalState) {

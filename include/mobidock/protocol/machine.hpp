@@ -180,7 +180,11 @@ class Machine {
   /// TAUV: the modalities and path it agreed to follow.
   const Modalities& modalities() const noexcept { return modalities_; }
   const Trajectory& trajectory() const noexcept { return trajectory_; }
-  /// TAUV check of a path against its restrictions (the kTrajectoryOk guard).
+  /// TAUV check of a path against its restrictions (the kTrajectoryOk guard): 1..16 segments,
+  /// every field finite, lengths > 0, lines of radius 0, arcs no tighter than
+  /// turn_radius_min_m, depths in range, and every segment starting where the previous ends
+  /// (position and yaw) within planning::wireJoinTolerance() of the message, the tolerance
+  /// that covers the wire format's rounding. Real-time safe (bounded by kMaxPathSegments).
   static bool trajectoryFeasible(const Trajectory& t, const TauvRestrictions& r) noexcept;
   /// TAUV check of modalities against its restrictions (the kModalitiesOk guard).
   static bool modalitiesAcceptable(const Modalities& m, const TauvRestrictions& r) noexcept;

@@ -103,7 +103,7 @@ enum class Guard : std::uint8_t {
   kRetriesExhausted,   ///< timeouts in this wait >= max_retries
   kModalitiesOk,       ///< TAUV: speed and depth within its restrictions
   kModalitiesBad,      ///< TAUV: not
-  kTrajectoryOk,       ///< TAUV: every segment finite, within depths, no tighter than its turn radius
+  kTrajectoryOk,       ///< TAUV: segments finite, within depths, no tighter than its turn radius, joined
   kTrajectoryBad,      ///< TAUV: not
   kPolicyApprove,      ///< SV: its approval policy (or the operator, for a held message) approves
   kPolicyDeny,         ///< SV: it denies
