@@ -338,6 +338,21 @@ void readProtocolKeys(const MapReader& m, Scenario& s) {
       if (ev.action == ScriptedEvent::Action::kLinkDown) e.require("duration_s", ev.duration_s);
     }
   }
+  // Without the protocol the trial reads none of these: refuse them rather than run a trial
+  // that silently differs from its file.
+  if (!s.protocol.enabled) {
+    const char* const kNeedProtocol = "is given but protocol.enabled is false (the trial would ignore it)";
+    if (auto p = m.optionalChild("protocol")) {
+      for (const char* key :
+           {"link", "reply_timeout_s", "max_retries", "plan_timeout_s", "approach_timeout_s", "disengage_timeout_s",
+            "operator_timeout_s", "restart_delay_s", "heartbeat_period_s", "link_lost_s", "resend_min_interval_s",
+            "max_restarts", "failure_policy", "link_lost_state", "expected_docking_time_s", "time_margin",
+            "lead_in_m", "clearance_m", "tauv_turn_radius_m", "sv_request_policy", "sv_trajectory_policy"})
+        if (p->has(key)) p->fail(key, kNeedProtocol);
+    }
+    for (const char* key : {"restrictions", "events"})
+      if (m.has(key)) m.fail(key, kNeedProtocol);
+  }
 }
 
 }  // namespace

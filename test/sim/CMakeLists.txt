@@ -4,6 +4,7 @@ set(MOBIDOCK_SIM_TEST_SOURCES
   allocation_test.cpp
   urdf_test.cpp
   scenario_test.cpp
+  scenario_protocol_keys_test.cpp
   trial_test.cpp
   odometry_path_test.cpp
   trial_cli_test.cpp
