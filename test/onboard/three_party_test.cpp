@@ -231,6 +231,38 @@ TEST(ThreePartyPeers, ATrajectoryWhoseSegmentsDoNotJoinIsRefusedBeforeItsAcknowl
   }
 }
 
+// The SV's trajectory check spread over its steps (kCheckBudgetPerStep): 16 bracket polygons
+// of 256 vertices about a 250 m line put every sample in every bounding box, so each of the
+// 51 samples (5 m apart) costs 1 + 16 + 16 * 256 = 4,113 units; a step stops once it has spent
+// 65,536, after 16 samples: 16 + 16 + 16 + 3, so the verdict comes in the 4th step, and the
+// docking goes on as with a check done at once.
+TEST(ThreePartyPeers, SvCheckSpreadOverStepsApprovesInTheFourthStepAndTheTauvDocks) {
+  PeerScript s = lossy(openWater(), 31);
+  s.ds_ignores_no_go = true;  // the DS's planner is not under test here
+  const double end = 250.0;
+  for (std::size_t i = 0; i < kMaxNoGoPolygons; ++i) {
+    const double y0 = 50.0 + 10.0 * static_cast<double>(i);
+    planning::NoGoPolygon g;
+    g.name = "bracket";
+    const std::size_t along = kMaxNoGoVertices - 7;
+    for (std::size_t k = 0; k < along; ++k)
+      g.vertices_in_local.emplace_back(-100.0 + (end + 300.0) * static_cast<double>(k) / (along - 1), -y0);
+    for (const auto& [x, y] : {std::pair{end + 200.0, -y0}, {end + 200.0, y0}, {-100.0, y0}, {-100.0, y0 + 5.0},
+                               {end + 205.0, y0 + 5.0}, {end + 205.0, -y0 - 5.0}, {-100.0, -y0 - 5.0}})
+      g.vertices_in_local.emplace_back(x, y);
+    s.sv.no_go.push_back(g);
+  }
+  protocol::Trajectory& tr = s.trajectory_override;
+  tr.id = 5;
+  tr.count = 1;
+  tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, end, 0.0, 10.0};
+  const PeerResult r = runPeers(s);
+  expectAgreed(r, protocol::State::kDone, Outcome::kDone);
+  EXPECT_EQ(r.sv_last.last_check.subject, protocol::MsgType::kTrajectory);
+  EXPECT_TRUE(r.sv_last.last_check.passed);
+  EXPECT_EQ(r.sv_last.last_check.steps, 4u);
+}
+
 TEST(ThreePartyPeers, CancelByEachPartyInApproachDisengagesToTheSameFinalState) {
   for (Party p : {Party::kDs, Party::kTauv, Party::kSv}) {
     PeerScript s = lossy(openWater(), 20 + static_cast<int>(p));
