@@ -204,23 +204,63 @@ TEST(ThreePartyPeers, OperatorDenialOfTheAskedRequestRejects) {
   EXPECT_FALSE(r.visited(Party::kDs, protocol::State::kRequestReceived));
 }
 
-// The machine's feasibility guard does not check that segments join; the TAUV's follower
-// does, so the TAUV acknowledges such a path and then cancels with the reason.
-TEST(ThreePartyPeers, ATrajectoryWhoseSegmentsDoNotJoinIsCancelledByTheTauv) {
-  PeerScript s = lossy(openWater(), 17);
-  protocol::Trajectory& tr = s.trajectory_override;
-  tr.id = 9;
-  tr.count = 2;
-  tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, 100.0, 0.0, 10.0};
-  tr.segments[1] = protocol::PathSegment{protocol::SegmentKind::kLine, 100.0, 5.0, 0.0, 80.0, 0.0, 10.0};  // 5 m gap
-  const PeerResult r = runPeers(s);
-  expectAgreed(r, protocol::State::kAwaitOperator, Outcome::kAborted);
-  for (std::size_t p = 0; p < 3; ++p) {
-    EXPECT_EQ(r.reason[p], Reason::kTrajectoryInfeasible) << p;
-    EXPECT_EQ(r.ended_by[p], Party::kTauv) << p;
+// A path whose segments do not join (a 5 m gap) is refused before anyone acknowledges it:
+// by the SV's check, or, with the SV approving every trajectory, by the TAUV's feasibility
+// guard (Machine::trajectoryFeasible checks the joins to the wire's tolerance). It used to be
+// acknowledged by the TAUV and then cancelled, when its follower refused it.
+TEST(ThreePartyPeers, ATrajectoryWhoseSegmentsDoNotJoinIsRefusedBeforeItsAcknowledgement) {
+  for (const bool sv_checks : {true, false}) {
+    PeerScript s = lossy(openWater(), 17);
+    if (!sv_checks) s.sv.trajectory = SvPolicyRule{SvPolicy::kApprove, Reason::kOperator};
+    protocol::Trajectory& tr = s.trajectory_override;
+    tr.id = 9;
+    tr.count = 2;
+    tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, 100.0, 0.0, 10.0};
+    tr.segments[1] = protocol::PathSegment{protocol::SegmentKind::kLine, 100.0, 5.0, 0.0, 80.0, 0.0, 10.0};
+    const PeerResult r = runPeers(s);
+    expectAgreed(r, protocol::State::kAwaitOperator, Outcome::kRejected);
+    for (std::size_t p = 0; p < 3; ++p) {
+      EXPECT_EQ(r.reason[p], Reason::kTrajectoryInfeasible) << p;
+      EXPECT_EQ(r.ended_by[p], sv_checks ? Party::kSv : Party::kTauv) << p;
+    }
+    EXPECT_FALSE(r.visited(Party::kTauv, protocol::State::kTrajectoryAcked)) << sv_checks;
+    EXPECT_EQ(r.tauv_last.counters.paths_loaded, 0u);
+    if (sv_checks) {
+      EXPECT_EQ(r.sv_last.last_check.reason, Reason::kTrajectoryInfeasible);
+    }
   }
-  EXPECT_EQ(r.tauv_last.counters.paths_rejected, 1u);
-  EXPECT_EQ(r.tauv_last.counters.paths_loaded, 0u);
+}
+
+// The SV's trajectory check spread over its steps (kCheckBudgetPerStep): 16 bracket polygons
+// of 256 vertices about a 250 m line put every sample in every bounding box, so each of the
+// 51 samples (5 m apart) costs 1 + 16 + 16 * 256 = 4,113 units; a step stops once it has spent
+// 65,536, after 16 samples: 16 + 16 + 16 + 3, so the verdict comes in the 4th step, and the
+// docking goes on as with a check done at once.
+TEST(ThreePartyPeers, SvCheckSpreadOverStepsApprovesInTheFourthStepAndTheTauvDocks) {
+  PeerScript s = lossy(openWater(), 31);
+  s.ds_ignores_no_go = true;  // the DS's planner is not under test here
+  const double end = 250.0;
+  for (std::size_t i = 0; i < kMaxNoGoPolygons; ++i) {
+    const double y0 = 50.0 + 10.0 * static_cast<double>(i);
+    planning::NoGoPolygon g;
+    g.name = "bracket";
+    const std::size_t along = kMaxNoGoVertices - 7;
+    for (std::size_t k = 0; k < along; ++k)
+      g.vertices_in_local.emplace_back(-100.0 + (end + 300.0) * static_cast<double>(k) / (along - 1), -y0);
+    for (const auto& [x, y] : {std::pair{end + 200.0, -y0}, {end + 200.0, y0}, {-100.0, y0}, {-100.0, y0 + 5.0},
+                               {end + 205.0, y0 + 5.0}, {end + 205.0, -y0 - 5.0}, {-100.0, -y0 - 5.0}})
+      g.vertices_in_local.emplace_back(x, y);
+    s.sv.no_go.push_back(g);
+  }
+  protocol::Trajectory& tr = s.trajectory_override;
+  tr.id = 5;
+  tr.count = 1;
+  tr.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, end, 0.0, 10.0};
+  const PeerResult r = runPeers(s);
+  expectAgreed(r, protocol::State::kDone, Outcome::kDone);
+  EXPECT_EQ(r.sv_last.last_check.subject, protocol::MsgType::kTrajectory);
+  EXPECT_TRUE(r.sv_last.last_check.passed);
+  EXPECT_EQ(r.sv_last.last_check.steps, 4u);
 }
 
 TEST(ThreePartyPeers, CancelByEachPartyInApproachDisengagesToTheSameFinalState) {
