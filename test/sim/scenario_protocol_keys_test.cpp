@@ -29,7 +29,7 @@ TEST(ScenarioProtocolKeys, ProtocolKeysWithoutTheProtocolAreRefusedByName) {
   const Case cases[] = {
       {"name: x\nprotocol: {failure_policy: auto_restart}\n", "'protocol.failure_policy'"},
       {"name: x\nprotocol: {enabled: false, max_restarts: 3}\n", "'protocol.max_restarts'"},
-      {"name: x\nprotocol: {link: {loss_probability: 0.1}}\n", "'protocol.link'"},
+      {"name: x\nprotocol: {expected_docking_time_s: 200}\n", "'protocol.expected_docking_time_s'"},
       {"name: x\nprotocol: {sv_trajectory_policy: ask}\n", "'protocol.sv_trajectory_policy'"},
       {"name: x\nrestrictions: {tether_length_m: 100}\n", "'restrictions'"},
       {"name: x\nevents:\n  - {t_s: 5, party: ds, action: cancel}\n", "'events'"},
