@@ -15,7 +15,7 @@ ds:
 current: {east_mps: 0.0, north_mps: 0.0, up_mps: 0.0}
 sensors:
   usbl: {rate_hz: 1.0, latency_s: 1.0, range_sigma_m: 0.1, bearing_sigma_deg: 0.5}
-  telemetry: {rate_hz: 0.5, latency_s: 1.0}
+  telemetry: {rate_hz: 10, latency_s: 1.0}  # TAUV navigation output; sent at its link's rate
   marker: {max_range_m: 6.0, rate_hz: 10, sigma_m: 0.01}
 guidance: {close_range: pid}
 success: {max_distance_m: 0.05, max_rel_speed_mps: 0.05, hold_s: 2.0}
