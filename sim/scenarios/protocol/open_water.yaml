@@ -1,6 +1,7 @@
 # The docking protocol in open water (Dahn et al., Sec. III, IV-A, IV-D; docs/scenarios.md,
-# "Protocol"): the TAUV asks for docking at t = 0, the three parties negotiate over a lossy
-# acoustic link, the DS holds station until its machine reaches approach, the TAUV follows the
+# "Protocol"): the TAUV asks for docking at t = 0, the three parties negotiate over the link
+# models (by default DS-TAUV optical, DS-SV tether, TAUV-SV acoustic; docs/comms.md), the DS
+# holds station until its machine reaches approach, the TAUV follows the
 # negotiated line (found straight ahead of it: nothing restricts it), the DS docks.
 name: protocol_open_water
 duration_s: 900
