@@ -20,15 +20,7 @@ TEST(MeasurementWire, TelemetryRoundTripFlipsAndTypes) {
   WireKeyBytes key{};
   key.fill(0x11);
   const WireKey keys[] = {{7, key}};
-  estimation::Measurement m;
-  m.kind = estimation::MeasurementKind::kTelemetry;
-  m.t_valid_s = 123.4567;
-  m.geodetic = {53.50012345678, 8.10098765432, -20.12345};
-  m.pose.orientation = geo::quatFromRpy(0.01, -0.02, 1.2345);
-  m.velocity = geo::Vec3(0.51234, -0.02049, 0.0031);
-  m.position_sigma_m = 0.5;
-  m.velocity_sigma_mps = 0.02;
-  m.angle_sigma_rad = 0.005;
+  const estimation::Measurement m = test::sampleTelemetry();  // every field set, in range
   std::array<std::uint8_t, kMaxFrameBytes> buf{};
   const WireResult w = encodeMeasurementFrame(m, Party::kTauv, Party::kDs, 9, 7, key, buf.data(), buf.size());
   ASSERT_TRUE(w.ok());
