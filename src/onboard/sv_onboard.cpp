@@ -203,11 +203,13 @@ bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& t
   // the tether and the site shrink by the margin, and a no-go polygon must be farther than it.
   Reason why = Reason::kNone;
   ++units;
+  // Every test is written so that a NaN (a non-finite point, centre or margin) fails it: a
+  // comparison with NaN is false, so each asks "is it certainly inside?", never "is it outside?".
   for (std::size_t k = 0; k < tether.count && k < tether.xy.size(); ++k)
-    if (std::hypot(x - tether.xy[k][0], y - tether.xy[k][1]) > params_.tether_length_m - margin_m)
+    if (!(std::hypot(x - tether.xy[k][0], y - tether.xy[k][1]) <= params_.tether_length_m - margin_m))
       why = Reason::kTether;
   if (why == Reason::kNone &&
-      std::hypot(x - params_.site_x_m, y - params_.site_y_m) > params_.site_radius_m - margin_m) {
+      !(std::hypot(x - params_.site_x_m, y - params_.site_y_m) <= params_.site_radius_m - margin_m)) {
     why = Reason::kMissionSite;
   } else if (why == Reason::kNone && geometry_) {
     const BPoint p(x, y);
@@ -222,10 +224,10 @@ bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& t
       ++units;
       const double dx = std::max(std::max(b.min_x - x, x - b.max_x), 0.0);
       const double dy = std::max(std::max(b.min_y - y, y - b.max_y), 0.0);
-      if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;
+      if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;  // NaN: not skipped
       units += b.vertices;
       const BPolygon& poly = geometry_->no_go[i];
-      if (bg::covered_by(p, poly) || (margin_m > 0.0 && bg::distance(p, poly) <= margin_m)) {
+      if (bg::covered_by(p, poly) || (!(margin_m <= 0.0) && !(bg::distance(p, poly) > margin_m))) {
         why = Reason::kBorder;
         break;
       }
@@ -313,6 +315,15 @@ bool SvOnboard::advanceCheck(SvCheckJob& job, std::uint64_t budget) const noexce
     const double h = s.length_m / n;
     c.spacing_m = std::max(c.spacing_m, h);
     const planning::Vec2 p = s.pointAt(s.length_m * job.sample / n);
+    // A sample that is not a point (an arc so tight that s / r overflows, e.g. r = 1e-310 m)
+    // says nothing about where the path goes: refused, never approved.
+    if (!finite(p.x()) || !finite(p.y())) {
+      c.passed = false;
+      c.reason = Reason::kTrajectoryInfeasible;
+      c.worst_x_m = s.start_in_local.x();
+      c.worst_y_m = s.start_in_local.y();
+      break;
+    }
     if (pointFails(p.x(), p.y(), 0.5 * h, job.tether, c, spent)) break;
     if (++job.sample > n) {
       ++job.segment;

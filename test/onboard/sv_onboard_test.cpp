@@ -304,5 +304,29 @@ TEST(SvOnboard, TrajectoryCheckCoarserThanConfiguredAsksAHuman) {
   EXPECT_TRUE(s->checkTrajectory(eastLine(320.0), 0.0, 0.0).passed);  // 64 samples of 5 m
 }
 
+// An arc of radius 1e-310 m passes the message checks (finite, non-zero), but its sample 5 m
+// along is at angle 5 / 1e-310 = inf: sin and cos of it are NaN, and every "is it outside?"
+// comparison with NaN is false. Such a path was approved; it is refused as infeasible. A NaN
+// SV position (checkTrajectory is public) fails the tether test instead of passing it.
+TEST(SvOnboard, TrajectoryCheckRefusesANonFiniteSample) {
+  SvOnboardParams p;
+  p.no_go = {square(500.0, 500.0, 510.0, 510.0)};
+  auto s = configured(p);
+  protocol::Trajectory t;
+  t.id = 3;
+  t.count = 1;
+  t.segments[0] = protocol::PathSegment{protocol::SegmentKind::kArc, 0.0, 0.0, 0.0, 10.0, 1e-310, 10.0};
+  const SvCheck c = s->checkTrajectory(t, 0.0, 0.0);
+  EXPECT_TRUE(c.done);
+  EXPECT_FALSE(c.passed);
+  EXPECT_EQ(c.reason, Reason::kTrajectoryInfeasible);
+  EXPECT_TRUE(std::isfinite(c.worst_x_m) && std::isfinite(c.worst_y_m));
+  const double nan = std::nan("");
+  const SvCheck at_nan = s->checkTrajectory(eastLine(20.0), nan, 0.0);
+  EXPECT_FALSE(at_nan.passed);
+  EXPECT_EQ(at_nan.reason, Reason::kTether);
+  EXPECT_TRUE(s->checkTrajectory(eastLine(20.0), 0.0, 0.0).passed);  // the same line from a real position
+}
+
 }  // namespace
 }  // namespace mobidock::onboard
