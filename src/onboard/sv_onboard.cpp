@@ -310,8 +310,15 @@ bool SvOnboard::advanceCheck(SvCheckJob& job, std::uint64_t budget) const noexce
   const int count = std::min(job.path.count, static_cast<int>(job.path.segments.size()));
   while (job.segment < count) {
     const planning::PathSegment& s = job.path.segments[static_cast<std::size_t>(job.segment)];
+    // beginCheck() leaves only lengths that are finite and > 0, but the job is public: a path
+    // put into it by hand is refused here, before a NaN count could reach the cast below.
+    if (!finite(s.length_m) || !(s.length_m > 0.0)) {
+      c.passed = false;
+      c.reason = Reason::kTrajectoryInfeasible;
+      break;
+    }
     const double want = std::ceil(s.length_m / params_.check_step_m);
-    const int n = want < 1.0 ? 1 : (want > kMaxSamplesPerSegment ? kMaxSamplesPerSegment : static_cast<int>(want));
+    const int n = !(want <= kMaxSamplesPerSegment) ? kMaxSamplesPerSegment : (want < 1.0 ? 1 : static_cast<int>(want));
     const double h = s.length_m / n;
     c.spacing_m = std::max(c.spacing_m, h);
     const planning::Vec2 p = s.pointAt(s.length_m * job.sample / n);

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -326,6 +328,29 @@ TEST(SvOnboard, TrajectoryCheckRefusesANonFiniteSample) {
   EXPECT_FALSE(at_nan.passed);
   EXPECT_EQ(at_nan.reason, Reason::kTether);
   EXPECT_TRUE(s->checkTrajectory(eastLine(20.0), 0.0, 0.0).passed);  // the same line from a real position
+}
+
+// advanceCheck() is public and the job's path a plain member: a segment length put in by hand
+// that is NaN, infinite or not positive is refused (it once reached static_cast<int>(NaN), and
+// the path was approved); the same job with its length restored passes.
+TEST(SvOnboard, AdvanceCheckRefusesASegmentLengthThatIsNotFiniteAndPositive) {
+  SvOnboardParams p;
+  auto s = configured(p);
+  SvTetherCentres centre;
+  centre.count = 1;
+  for (const double len : {std::nan(""), std::numeric_limits<double>::infinity(), 0.0, -5.0, 20.0}) {
+    SvCheckJob job;
+    s->beginCheck(eastLine(20.0), centre, job);
+    ASSERT_FALSE(job.finished);
+    job.path.segments[0].length_m = len;
+    ASSERT_TRUE(s->advanceCheck(job, std::numeric_limits<std::uint64_t>::max()));
+    if (len == 20.0) {
+      EXPECT_TRUE(job.result.passed);
+    } else {
+      EXPECT_FALSE(job.result.passed) << len;
+      EXPECT_EQ(job.result.reason, Reason::kTrajectoryInfeasible) << len;
+    }
+  }
 }
 
 }  // namespace
