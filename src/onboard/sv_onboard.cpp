@@ -30,8 +30,12 @@ struct SvOnboard::Geometry {
     double min_x, min_y, max_x, max_y;
     std::uint32_t vertices;
   };
-  std::vector<BPolygon> no_go;
-  std::vector<Box> boxes;  // one per polygon
+  /// A no-go polygon with its box, in one element so that neither can be read without the other.
+  struct Area {
+    BPolygon polygon;
+    Box box;
+  };
+  std::vector<Area> no_go;
 };
 
 namespace {
@@ -138,7 +142,6 @@ Status SvOnboard::configure(const SvOnboardParams& p) {
   if (Status s = machine_.configure(protocol::Party::kSv, pp); !s) return s;
   params_.protocol = pp;
   geometry_->no_go.clear();
-  geometry_->boxes.clear();
   for (const planning::NoGoPolygon& poly : p.no_go) {
     BPolygon b;
     std::size_t n = poly.vertices_in_local.size();
@@ -155,8 +158,7 @@ Status SvOnboard::configure(const SvOnboardParams& p) {
       box.max_y = std::max(box.max_y, y);
     }
     bg::correct(b);
-    geometry_->no_go.push_back(std::move(b));
-    geometry_->boxes.push_back(box);
+    geometry_->no_go.push_back(Geometry::Area{std::move(b), box});
   }
   job_active_ = false;
   has_nav_ = false;
@@ -219,14 +221,14 @@ bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& t
     // every case rounding could decide to the exact test, so the verdict is the exact one.
     constexpr double kSlack_m = 1e-6;
     const double reach = margin_m + kSlack_m;
-    for (std::size_t i = 0; i < geometry_->no_go.size(); ++i) {
-      const Geometry::Box& b = geometry_->boxes[i];
+    for (const Geometry::Area& area : geometry_->no_go) {
+      const Geometry::Box& b = area.box;
       ++units;
       const double dx = std::max(std::max(b.min_x - x, x - b.max_x), 0.0);
       const double dy = std::max(std::max(b.min_y - y, y - b.max_y), 0.0);
       if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;  // NaN: not skipped
       units += b.vertices;
-      const BPolygon& poly = geometry_->no_go[i];
+      const BPolygon& poly = area.polygon;
       if (bg::covered_by(p, poly) || (!(margin_m <= 0.0) && !(bg::distance(p, poly) > margin_m))) {
         why = Reason::kBorder;
         break;
