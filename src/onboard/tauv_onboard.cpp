@@ -202,21 +202,15 @@ void TauvOnboard::loadPathIfNew() noexcept {
   path_rejected_ = true;
   // The machine acknowledged it only if Machine::trajectoryFeasible held: 1..16 segments, all
   // finite, lengths > 0, lines of radius 0, arcs no tighter than the TAUV turns, depths in
-  // range. So the conversion cannot fail on those (its error path, which allocates, is not
-  // reached); the joins are checked here, without allocating, to the tolerance that covers
-  // the wire format's rounding of this message (wireJoinTolerance: the trajectory crossed the
-  // link in fixed point, so its segments no longer join exactly), and the follower is given
-  // the same tolerance.
+  // range, and every join within the tolerance that covers the wire format's rounding of it
+  // (wireJoinTolerance(tr, join): the trajectory crossed the link in fixed point, so its
+  // segments no longer join exactly). So the conversion cannot fail on those (its error path,
+  // which allocates, is not reached), and the follower is given the largest of the join
+  // tolerances, which admits every join already checked.
   planning::Path path;
   if (!protocol::Machine::trajectoryFeasible(tr, params_.protocol.tauv)) return;
   if (!planning::fromTrajectoryMessage(tr, path, 1e300, 1e300).isOk()) return;
   const planning::JoinTolerance tol = planning::wireJoinTolerance(tr);
-  for (int i = 1; i < path.count; ++i) {
-    const planning::PathSegment& a = path.segments[static_cast<std::size_t>(i - 1)];
-    const planning::PathSegment& b = path.segments[static_cast<std::size_t>(i)];
-    if (!((a.end() - b.start_in_local).norm() <= tol.position_m)) return;
-    if (!(std::fabs(geo::wrapAngle(a.endYaw() - b.start_yaw_rad)) <= tol.yaw_rad)) return;
-  }
   const double v = machine_.modalities().speed_mps;
   if (!(v > 0.0 && v <= 20.0)) return;
   if (!follower_.setPath(path, v, tol.position_m, tol.yaw_rad).isOk()) return;

@@ -99,22 +99,10 @@ bool Machine::trajectoryFeasible(const Trajectory& t, const TauvRestrictions& r)
   }
   // The joins: a path whose segments do not join cannot be followed (the follower refuses
   // it), so it is refused here, before the acknowledgement. The message crossed the wire in
-  // fixed point, so its joins are off by the rounding: wireJoinTolerance() bounds that.
-  const planning::JoinTolerance tol = planning::wireJoinTolerance(t);
-  for (std::size_t i = 1; i < t.count; ++i) {
-    const PathSegment& m = t.segments[i - 1];
-    planning::PathSegment a;
-    a.kind = m.kind == SegmentKind::kArc ? planning::SegmentKind::kArc : planning::SegmentKind::kLine;
-    a.start_in_local = planning::Vec2(m.start_x_m, m.start_y_m);
-    a.start_yaw_rad = m.heading_rad;
-    a.length_m = m.length_m;
-    a.signed_radius_m = m.radius_m;
-    const PathSegment& b = t.segments[i];
-    const planning::Vec2 gap = a.end() - planning::Vec2(b.start_x_m, b.start_y_m);
-    if (!(gap.norm() <= tol.position_m)) return false;
-    if (!(std::fabs(geo::wrapAngle(a.endYaw() - b.heading_rad)) <= tol.yaw_rad)) return false;
-  }
-  return true;
+  // fixed point, so its joins are off by the rounding: wireJoinTolerance(t, join) bounds that
+  // for each join from the segment it ends (capped), so a long segment or a tight arc
+  // elsewhere does not loosen this one.
+  return planning::firstWireJoinBeyondTolerance(t) == 0;
 }
 
 Status Machine::configure(Party party, const ProtocolParams& p) {

@@ -675,8 +675,10 @@ TEST(ProtocolMachine, TrajectoryFeasibilityAgainstTheTauvsRestrictions) {
 // The default path (a 400 m line, then a half circle of 30 m) crossed the wire with 1 mm and
 // 0.1 mrad steps; by hand, per segment, 2 (sqrt(2) p + p / 2 + L h / 2 [+ p / 2 (2 + L / r)])
 // in position and 2 (h [+ p / 2 (1 / r + L / r^2)]) in yaw: the line's 43.828 mm and the
-// arc's 0.33805 mrad are the largest.
+// arc's 0.33805 mrad are the largest. The one join is ended by the line, so it is held to the
+// line's 43.828 mm and 0.2 mrad (the arc's yaw term no longer loosens it).
 constexpr double kLineJoinTolM = 2.0 * (1.4142135623730951e-3 + 0.5e-3 + 0.5 * 400.0 * 1e-4);
+constexpr double kLineJoinTolRad = 2.0 * 1e-4;
 constexpr double kArcJoinTolRad = 2.0 * (1e-4 + 0.5e-3 * (1.0 / 30.0 + 94.2477796076938 / 900.0));
 
 TEST(ProtocolMachine, TrajectoryJoinsWithinTheWireToleranceAreFeasibleAndBeyondAreNot) {
@@ -685,6 +687,8 @@ TEST(ProtocolMachine, TrajectoryJoinsWithinTheWireToleranceAreFeasibleAndBeyondA
   Trajectory t = Script::defaultTrajectory();
   ASSERT_NEAR(planning::wireJoinTolerance(t).position_m, kLineJoinTolM, 1e-12);
   ASSERT_NEAR(planning::wireJoinTolerance(t).yaw_rad, kArcJoinTolRad, 1e-12);
+  ASSERT_NEAR(planning::wireJoinTolerance(t, 1).position_m, kLineJoinTolM, 1e-12);
+  ASSERT_NEAR(planning::wireJoinTolerance(t, 1).yaw_rad, kLineJoinTolRad, 1e-12);
   for (const double dx : {-1.0, 1.0}) {
     t = Script::defaultTrajectory();
     t.segments[1].start_x_m = 400.0 + dx * (kLineJoinTolM - 1e-5);  // 10 um inside
@@ -695,11 +699,39 @@ TEST(ProtocolMachine, TrajectoryJoinsWithinTheWireToleranceAreFeasibleAndBeyondA
     t.segments[1].start_y_m = dx * (kLineJoinTolM + 1e-5);  // sideways
     EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
     t = Script::defaultTrajectory();
-    t.segments[1].heading_rad = dx * (kArcJoinTolRad - 1e-7);
+    t.segments[1].heading_rad = dx * (kLineJoinTolRad - 1e-7);
     EXPECT_TRUE(Machine::trajectoryFeasible(t, r)) << dx;
-    t.segments[1].heading_rad = dx * (kArcJoinTolRad + 1e-7);
+    t.segments[1].heading_rad = dx * (kLineJoinTolRad + 1e-7);
+    EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
+    t.segments[1].heading_rad = dx * (kArcJoinTolRad - 1e-7);  // within the arc's, not the join's
     EXPECT_FALSE(Machine::trajectoryFeasible(t, r)) << dx;
   }
+}
+
+// Each join has its own tolerance: a last arc of radius 1 mm and 10 m has a bound of 10.0 m
+// (2 (sqrt(2) p + p / 2 + L h / 2 + p / 2 (2 + L / r))), and when that was the whole path's
+// tolerance a 1 m gap between the two 10 m lines before it passed. The join between the lines
+// is held to the first line's 2 (sqrt(2) + 0.5 + 0.5) mm = 4.828 mm, and no join to more
+// than planning::kMaxWireJoinToleranceM (0.25 m).
+TEST(ProtocolMachine, ATightArcElsewhereDoesNotLoosenAnotherJoin) {
+  TauvRestrictions r;
+  r.turn_radius_min_m = 0.0;
+  const auto path = [](double gap_m) {
+    Trajectory t;
+    t.id = 9;
+    t.count = 3;
+    t.segments[0] = PathSegment{SegmentKind::kLine, 0.0, 0.0, 0.0, 10.0, 0.0, 10.0};
+    t.segments[1] = PathSegment{SegmentKind::kLine, 10.0 + gap_m, 0.0, 0.0, 10.0, 0.0, 10.0};
+    t.segments[2] = PathSegment{SegmentKind::kArc, 20.0 + gap_m, 0.0, 0.0, 10.0, 1e-3, 10.0};
+    return t;
+  };
+  const double line_m = 2.0 * (1.4142135623730951e-3 + 0.5e-3 + 0.5 * 10.0 * 1e-4);
+  EXPECT_TRUE(Machine::trajectoryFeasible(path(0.0), r));
+  EXPECT_TRUE(Machine::trajectoryFeasible(path(line_m - 1e-5), r));
+  EXPECT_FALSE(Machine::trajectoryFeasible(path(line_m + 1e-5), r));
+  EXPECT_FALSE(Machine::trajectoryFeasible(path(0.2), r));  // below the cap: only the join's own bound refuses it
+  EXPECT_FALSE(Machine::trajectoryFeasible(path(1.0), r));
+  EXPECT_FALSE(Machine::trajectoryFeasible(path(-1.0), r));
 }
 
 // A path whose segments do not join is refused with a reason before any acknowledgement

@@ -146,7 +146,8 @@ TEST(TrajectoryMessage, WireJoinToleranceIsTheStatedBoundByHand) {
 }
 
 // The bound holds against rounding itself: every field of a joined path moved by up to half
-// its wire step, independently, many times; each perturbed path joins within the tolerance.
+// its wire step, independently, many times; each perturbed path joins within the tolerance,
+// and each join within its own.
 TEST(TrajectoryMessage, EveryRoundingWithinHalfAStepJoinsWithinTheWireTolerance) {
   const protocol::Trajectory exact = toTrajectoryMessage(lineThenLeftTurn(), 1);
   const JoinTolerance t = wireJoinTolerance(exact);
@@ -166,6 +167,8 @@ TEST(TrajectoryMessage, EveryRoundingWithinHalfAStepJoinsWithinTheWireTolerance)
     }
     Path out;
     ASSERT_TRUE(fromTrajectoryMessage(m, out, t.position_m, t.yaw_rad).isOk()) << "draw " << k;
+    // Each join within its own (tighter) bound: the line's 2 h in yaw, not the arc's.
+    ASSERT_EQ(firstWireJoinBeyondTolerance(m), 0u) << "draw " << k;
     if (!fromTrajectoryMessage(m, out, 1e-3, 1e-3).isOk()) ++rejected_at_1mm;
   }
   // The path follower's former fixed 1e-3 m refused such a rounded line-and-arc path: the
@@ -223,6 +226,51 @@ TEST(TrajectoryMessage, NegotiatedPathsSurviveTheWireFormat) {
     EXPECT_TRUE(f.setPath(path, 1.0, t.position_m, t.yaw_rad).isOk());
   }
   EXPECT_GE(rejected_exact, 1) << "the rounding should matter for at least one of the paths (the circles)";
+}
+
+// Two 10 m lines and a last arc of radius 1 mm and 10 m: the arc's own bound is
+// 2 (sqrt(2) p + p / 2 + L h / 2 + p / 2 (2 + L / r)) = 10.0 m, which the single tolerance of
+// the whole path used to be, so a 1 m gap between the lines passed. Now the join between the
+// lines has the first line's bound, by hand 2 (sqrt(2) + 0.5 + 0.5) mm = 4.828 mm, and every
+// bound is capped at 0.25 m / 0.01 rad.
+protocol::Trajectory twoLinesThenATightArc(double gap_m) {
+  protocol::Trajectory t;
+  t.id = 9;
+  t.count = 3;
+  t.segments[0] = protocol::PathSegment{protocol::SegmentKind::kLine, 0.0, 0.0, 0.0, 10.0, 0.0, 10.0};
+  t.segments[1] = protocol::PathSegment{protocol::SegmentKind::kLine, 10.0 + gap_m, 0.0, 0.0, 10.0, 0.0, 10.0};
+  t.segments[2] = protocol::PathSegment{protocol::SegmentKind::kArc, 20.0 + gap_m, 0.0, 0.0, 10.0, 1e-3, 10.0};
+  return t;
+}
+
+TEST(TrajectoryMessage, EachJoinHasItsOwnCappedWireTolerance) {
+  const double line_m = 2.0 * (std::sqrt(2.0) * 1e-3 + 0.5e-3 + 0.5 * 10.0 * 1e-4);
+  const protocol::Trajectory t = twoLinesThenATightArc(0.0);
+  EXPECT_NEAR(wireJoinTolerance(t, 1).position_m, line_m, 1e-15);
+  EXPECT_NEAR(wireJoinTolerance(t, 1).yaw_rad, 2e-4, 1e-15);
+  EXPECT_NEAR(wireJoinTolerance(t, 2).position_m, line_m, 1e-15);  // ended by the second line
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(t).position_m, 0.25);          // the arc's 10.0 m, capped
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(t).yaw_rad, 0.01);
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(t, 0).position_m, 0.0);  // not a join
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(t, 3).position_m, 0.0);
+  protocol::Trajectory arc_first = t;  // a tight arc ending a join gets the cap, not metres
+  arc_first.segments[0] = t.segments[2];
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(arc_first, 1).position_m, 0.25);
+  EXPECT_DOUBLE_EQ(wireJoinTolerance(arc_first, 1).yaw_rad, 0.01);
+
+  Path out;
+  EXPECT_TRUE(fromWireTrajectoryMessage(t, out).isOk()) << fromWireTrajectoryMessage(t, out).message();
+  EXPECT_EQ(out.count, 3);
+  for (const double gap : {1.0, 0.2, line_m + 1e-5}) {
+    const protocol::Trajectory g = twoLinesThenATightArc(gap);
+    EXPECT_EQ(firstWireJoinBeyondTolerance(g), 1u) << gap;
+    const Status s = fromWireTrajectoryMessage(g, out);
+    EXPECT_FALSE(s.isOk()) << gap;
+    EXPECT_NE(s.message().find("segment 1"), std::string::npos) << s.message();
+    EXPECT_EQ(out.count, 0);
+  }
+  EXPECT_EQ(firstWireJoinBeyondTolerance(twoLinesThenATightArc(line_m - 1e-5)), 0u);
+  EXPECT_TRUE(fromWireTrajectoryMessage(twoLinesThenATightArc(line_m - 1e-5), out).isOk());
 }
 
 }  // namespace

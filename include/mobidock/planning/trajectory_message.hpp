@@ -11,15 +11,17 @@
 /// by kMaxPathSegments. fromTrajectoryMessage() validates the received path (Path::validate)
 /// with join tolerances the caller states, because a path that crossed a link in a lossy
 /// encoding (the wire format's fixed point) no longer joins exactly: fromWireTrajectoryMessage()
-/// uses the tolerance that covers the wire's rounding (wireJoinTolerance()).
+/// holds each join to the tolerance that covers the wire's rounding of it (wireJoinTolerance()).
 
 #include "mobidock/comms/wire.hpp"
+#include "mobidock/geo/frames.hpp"
 #include "mobidock/planning/path.hpp"
 #include "mobidock/protocol/messages.hpp"
 #include "mobidock/status.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -56,33 +58,86 @@ struct JoinTolerance {
   double yaw_rad = 0.0;
 };
 
-/// The join tolerance that covers the wire's rounding of `msg`, from the resolutions and the
-/// segments' own lengths and radii; a received path that is farther off at a join was not
-/// a joined path when it was sent. Bounds, per join (p = position step, h = heading step,
-/// each field off by at most half a step): the end of a segment computed from its rounded
-/// start (sqrt(2) p / 2), length (p / 2), heading (L h / 2: the segment turns about its
-/// start) and radius (p / 2 (2 + L / |r|): d end / d r of an arc), plus the rounded start
-/// of the next (sqrt(2) p / 2); the end yaw from the rounded heading (h / 2) and L / r
-/// (p / 2 (1 / |r| + L / r^2)), plus the next heading (h / 2). Doubled for safety. Real-time
-/// safe: noexcept, bounded by kMaxPathSegments.
-inline JoinTolerance wireJoinTolerance(const protocol::Trajectory& msg) noexcept {
+/// The most any join may be off after the wire [m], [rad]: the rounding bound below is capped
+/// here, so that a very long segment or a very tight arc cannot stretch its join's tolerance to
+/// metres (r = 1 mm and L = 10 m would give about 10 m). The bound reaches the cap only for a
+/// line longer than about 4.9 km (0.25 m) or an arc far tighter than any vehicle turns (0.01 rad:
+/// a 94 m circle of radius 15 m needs 0.5 mrad), and a join the cap refuses is refused, never
+/// waved through.
+inline constexpr double kMaxWireJoinToleranceM = 0.25;
+inline constexpr double kMaxWireJoinToleranceRad = 0.01;
+
+/// The tolerance of the join that ends segment `s` (where the next segment must start), from
+/// the resolutions and the segment's own length and radius; a received path that is farther
+/// off at that join was not a joined path when it was sent. Bounds (p = position step,
+/// h = heading step, each field off by at most half a step): the end of `s` computed from its
+/// rounded start (sqrt(2) p / 2), length (p / 2), heading (L h / 2: the segment turns about its
+/// start) and radius (p / 2 (2 + L / |r|): d end / d r of an arc), plus the rounded start of the
+/// next segment (sqrt(2) p / 2); the end yaw from the rounded heading (h / 2) and L / r
+/// (p / 2 (1 / |r| + L / r^2)), plus the next heading (h / 2). The next segment enters only
+/// through its start and heading, so only `s`'s length and radius matter. Doubled for safety,
+/// then capped at kMaxWireJoinToleranceM / kMaxWireJoinToleranceRad (an infinite bound, from
+/// an arc so tight that L / r overflows, is the cap; a NaN one is 0). Real-time safe.
+inline JoinTolerance wireJoinToleranceAfter(const protocol::PathSegment& s) noexcept {
   const double p = comms::kWirePositionResolutionM, h = comms::kWireHeadingResolutionRad;
+  const double len = std::fabs(s.length_m);
+  double pos = std::sqrt(2.0) * p + 0.5 * p + 0.5 * len * h;
+  double yaw = h;
+  if (s.kind == protocol::SegmentKind::kArc && std::fabs(s.radius_m) > 0.0) {
+    const double r = std::fabs(s.radius_m);
+    pos += 0.5 * p * (2.0 + len / r);
+    yaw += 0.5 * p * (1.0 / r + len / (r * r));
+  }
+  JoinTolerance t;
+  t.position_m = std::isnan(pos) ? 0.0 : std::min(2.0 * pos, kMaxWireJoinToleranceM);
+  t.yaw_rad = std::isnan(yaw) ? 0.0 : std::min(2.0 * yaw, kMaxWireJoinToleranceRad);
+  return t;
+}
+
+/// The tolerance of join `join` of `msg` (segment join - 1 ends, segment join starts), for
+/// join in [1, count): wireJoinToleranceAfter(segment join - 1). Each join gets its own, so a
+/// long segment or a tight arc loosens only the join it ends. Outside that range: 0.
+inline JoinTolerance wireJoinTolerance(const protocol::Trajectory& msg, std::size_t join) noexcept {
+  const std::size_t n = std::min<std::size_t>(msg.count, protocol::kMaxPathSegments);
+  if (join < 1 || join >= n) return JoinTolerance{};
+  return wireJoinToleranceAfter(msg.segments[join - 1]);
+}
+
+/// The largest tolerance wireJoinToleranceAfter() gives any segment of `msg` (the last one
+/// included), at most the caps: a single tolerance that admits every join the per-join check
+/// admits, for Path::validate() and PathFollower::setPath() after that check. Real-time safe:
+/// noexcept, bounded by kMaxPathSegments.
+inline JoinTolerance wireJoinTolerance(const protocol::Trajectory& msg) noexcept {
   JoinTolerance t;
   const std::size_t n = std::min<std::size_t>(msg.count, protocol::kMaxPathSegments);
   for (std::size_t i = 0; i < n; ++i) {
-    const protocol::PathSegment& s = msg.segments[i];
-    const double len = std::fabs(s.length_m);
-    double pos = std::sqrt(2.0) * p + 0.5 * p + 0.5 * len * h;
-    double yaw = h;
-    if (s.kind == protocol::SegmentKind::kArc && std::fabs(s.radius_m) > 0.0) {
-      const double r = std::fabs(s.radius_m);
-      pos += 0.5 * p * (2.0 + len / r);
-      yaw += 0.5 * p * (1.0 / r + len / (r * r));
-    }
-    if (std::isfinite(pos)) t.position_m = std::max(t.position_m, 2.0 * pos);
-    if (std::isfinite(yaw)) t.yaw_rad = std::max(t.yaw_rad, 2.0 * yaw);
+    const JoinTolerance s = wireJoinToleranceAfter(msg.segments[i]);
+    t.position_m = std::max(t.position_m, s.position_m);
+    t.yaw_rad = std::max(t.yaw_rad, s.yaw_rad);
   }
   return t;
+}
+
+/// The first join of `msg` (in [1, count)) whose gap or kink exceeds its own wire tolerance
+/// (wireJoinTolerance(msg, join); a NaN gap exceeds it), or 0 when every join is within its
+/// own. The segments are taken as the message gives them (start, heading, length, radius).
+/// Real-time safe: noexcept, allocates nothing, bounded by kMaxPathSegments.
+inline std::size_t firstWireJoinBeyondTolerance(const protocol::Trajectory& msg) noexcept {
+  const std::size_t n = std::min<std::size_t>(msg.count, protocol::kMaxPathSegments);
+  for (std::size_t i = 1; i < n; ++i) {
+    const protocol::PathSegment& m = msg.segments[i - 1];
+    PathSegment a;
+    a.kind = m.kind == protocol::SegmentKind::kArc ? SegmentKind::kArc : SegmentKind::kLine;
+    a.start_in_local = Vec2(m.start_x_m, m.start_y_m);
+    a.start_yaw_rad = m.heading_rad;
+    a.length_m = m.length_m;
+    a.signed_radius_m = m.radius_m;
+    const protocol::PathSegment& b = msg.segments[i];
+    const JoinTolerance tol = wireJoinTolerance(msg, i);
+    if (!((a.end() - Vec2(b.start_x_m, b.start_y_m)).norm() <= tol.position_m)) return i;
+    if (!(std::fabs(geo::wrapAngle(a.endYaw() - b.heading_rad)) <= tol.yaw_rad)) return i;
+  }
+  return 0;
 }
 
 /// The path a Trajectory message describes, checked with Path::validate(join_tolerance_m,
@@ -117,11 +172,23 @@ inline Status fromTrajectoryMessage(const protocol::Trajectory& msg, Path& out, 
   return Status();
 }
 
-/// fromTrajectoryMessage() for a message that crossed the wire: the join tolerance of
-/// wireJoinTolerance(msg).
+/// fromTrajectoryMessage() for a message that crossed the wire: each join within its own
+/// tolerance (wireJoinTolerance(msg, join), firstWireJoinBeyondTolerance()), then the path
+/// validated with the largest (wireJoinTolerance(msg)).
 inline Status fromWireTrajectoryMessage(const protocol::Trajectory& msg, Path& out) {
+  out = Path{};
   const JoinTolerance t = wireJoinTolerance(msg);
-  return fromTrajectoryMessage(msg, out, t.position_m, t.yaw_rad);
+  Status st = fromTrajectoryMessage(msg, out, t.position_m, t.yaw_rad);
+  if (!st.isOk()) return st;
+  if (const std::size_t j = firstWireJoinBeyondTolerance(msg); j != 0) {
+    out = Path{};
+    const JoinTolerance tj = wireJoinTolerance(msg, j);
+    return Status::invalid("trajectory " + std::to_string(msg.id) + ": segment " + std::to_string(j) +
+                           " does not start where segment " + std::to_string(j - 1) +
+                           " ends within that join's wire tolerance (" + std::to_string(tj.position_m) + " m, " +
+                           std::to_string(tj.yaw_rad) + " rad)");
+  }
+  return st;
 }
 
 }  // namespace mobidock::planning

@@ -183,8 +183,9 @@ class Machine {
   /// TAUV check of a path against its restrictions (the kTrajectoryOk guard): 1..16 segments,
   /// every field finite, lengths > 0, lines of radius 0, arcs no tighter than
   /// turn_radius_min_m, depths in range, and every segment starting where the previous ends
-  /// (position and yaw) within planning::wireJoinTolerance() of the message, the tolerance
-  /// that covers the wire format's rounding. Real-time safe (bounded by kMaxPathSegments).
+  /// (position and yaw) within that join's planning::wireJoinTolerance(t, join), the bound of
+  /// the wire format's rounding from the segment the join ends, capped (a long segment or a
+  /// tight arc elsewhere does not loosen it). Real-time safe (bounded by kMaxPathSegments).
   static bool trajectoryFeasible(const Trajectory& t, const TauvRestrictions& r) noexcept;
   /// TAUV check of modalities against its restrictions (the kModalitiesOk guard).
   static bool modalitiesAcceptable(const Modalities& m, const TauvRestrictions& r) noexcept;
