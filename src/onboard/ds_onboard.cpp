@@ -561,7 +561,10 @@ const DsOutputs& DsOnboard::step(double t_s, double dt_s) noexcept {
     else
       out_.activity = DsActivity::kHoldStation;
   } else if (ls == lifecycle::State::kPaused) {
-    out_.activity = DsActivity::kHoldStation;
+    // Paused while docked is still latched: the brake's keep-clear limit would push the DS off
+    // the TAUV the latch holds it to.
+    out_.activity =
+        machine_.state() == protocol::State::kDocked ? DsActivity::kLatched : DsActivity::kHoldStation;
   }
   const bool steer = out_.activity == DsActivity::kApproach && out_.hold == DsHold::kNone;
   // Leaving a period without a guidance step, the laws start clean: a PID integral or an MPC

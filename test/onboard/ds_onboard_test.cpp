@@ -430,5 +430,40 @@ TEST(DsOnboard, DockedTheDsIdlesItsThrustersUntilTheRelease) {
   EXPECT_GT(o.thrust_n.cwiseAbs().maxCoeff(), 0.0);
 }
 
+// Paused while docked the DS is still latched: zero thrust, no guidance (it used to hold
+// station, and the brake's keep-clear limit pushed off the TAUV it is latched to); resumed,
+// still latched; paused after the release, it holds station again.
+TEST(DsOnboard, PausedWhileDockedTheDsStaysLatched) {
+  test::ProtocolWorld w;
+  ASSERT_TRUE(w.setUp(dsParams(DsOdometry::kTruth, true)));
+  ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kStart, 0.0));
+  for (int k = 0; k < 3000 && w.ds->machine().state() != protocol::State::kApproach; ++k) {
+    if (w.ds->planPending()) {
+      ASSERT_TRUE(w.ds->plan(w.t));
+    }
+    w.step();
+  }
+  ASSERT_EQ(w.ds->machine().state(), protocol::State::kApproach);
+  for (int k = 0; k < 20; ++k) w.step();
+  ASSERT_TRUE(w.ds->protocolCommand(protocol::LocalCommand::kLatched, w.t));
+  ASSERT_EQ(w.step().activity, DsActivity::kLatched);
+  ASSERT_TRUE(w.ds->transition(lifecycle::Transition::kPause, w.t));
+  for (int k = 0; k < 50; ++k) {
+    const DsOutputs& o = w.step();
+    ASSERT_EQ(o.lifecycle, lifecycle::State::kPaused);
+    ASSERT_EQ(o.protocol.state, protocol::State::kDocked) << "k = " << k;
+    ASSERT_EQ(o.activity, DsActivity::kLatched) << "k = " << k;
+    ASSERT_EQ(o.thrust_n.cwiseAbs().maxCoeff(), 0.0) << "k = " << k;
+    ASSERT_FALSE(o.guidance_stepped);
+  }
+  ASSERT_TRUE(w.ds->transition(lifecycle::Transition::kResume, w.t));
+  EXPECT_EQ(w.step().activity, DsActivity::kLatched);
+  ASSERT_TRUE(w.ds->operatorCommand(protocol::OperatorAction::kRelease, w.t));
+  ASSERT_TRUE(w.ds->transition(lifecycle::Transition::kPause, w.t));
+  const DsOutputs& o = w.step();
+  EXPECT_NE(o.protocol.state, protocol::State::kDocked);
+  EXPECT_EQ(o.activity, DsActivity::kHoldStation);
+}
+
 }  // namespace
 }  // namespace mobidock::onboard

@@ -19,12 +19,12 @@
 ///     than water_track_stale_periods periods gives way to the DS's ground velocity;
 ///  4. what the DS does (DsActivity): lifecycle `running` and the approach allowed (protocol
 ///     disabled, or the machine in kApproach) -> the wayline guidance (or the hold's brake or
-///     zero thrust, as the hold says); `running` with the machine in kDocked -> kLatched,
-///     zero thrust (the latch holds the pair: any thrust would only load the latch, and the
-///     keep-clear limit of a brake would push off the TAUV it is latched to); `running` in
-///     kDisengaging or kReleasing -> back away (DisengageParams) and report the clearance;
-///     `running` in any other protocol state, or `paused` -> hold station (brake to rest in
-///     the water); every other lifecycle state -> zero thrust;
+///     zero thrust, as the hold says); `running` or `paused` with the machine in kDocked ->
+///     kLatched, zero thrust (the latch holds the pair: any thrust would only load the latch,
+///     and the keep-clear limit of a brake would push off the TAUV it is latched to); `running`
+///     in kDisengaging or kReleasing -> back away (DisengageParams) and report the clearance;
+///     `running` in any other protocol state, or `paused` in any but kDocked -> hold station
+///     (brake to rest in the water); every other lifecycle state -> zero thrust;
 ///  5. DsController: wrench and thruster allocation (around the failed thrusters of
 ///     DsOnboardParams::failed_thrusters); a non-finite thrust becomes zero thrust
 ///     and DsStepStatus::kNonFiniteThrust (defence in depth: the allocator already returns
@@ -103,10 +103,10 @@ const char* toString(DsOdometry o) noexcept;
 /// What the DS does in a step.
 enum class DsActivity : std::uint8_t {
   kOff,          ///< zero thrust: not configured, or lifecycle neither running nor paused
-  kHoldStation,  ///< brake to rest in the water: paused, or running outside the approach
+  kHoldStation,  ///< brake to rest in the water: paused (not docked), or running outside the approach
   kApproach,     ///< the wayline guidance (unless a hold says otherwise)
   kBackAway,     ///< disengage: astern of and above the TAUV to the clearance (DisengageParams)
-  kLatched,      ///< docked: zero thrust, the latch holds the pair (the DS does not fight it)
+  kLatched,      ///< docked (running or paused): zero thrust, the latch holds the pair (the DS does not fight it)
 };
 const char* toString(DsActivity a) noexcept;
 
