@@ -156,8 +156,8 @@ struct DsOnboardParams {
   /// Indices into `thrusters` (0-based) of thrusters that have failed, as the DS's fault
   /// detection reports them: the allocation gives each exactly zero and spreads the wrench over
   /// the others (control::ThrusterAllocator::setFailed). Each in [0, kDsThrusters), none twice.
-  /// A set whose remaining thrusters no longer span six DOF is accepted; wrenches outside
-  /// their span come back kSaturated.
+  /// A set whose remaining thrusters no longer span six DOF is refused (validate() names
+  /// failed_thrusters): every wrench on the missing DOF would be unreachable, silently.
   std::vector<int> failed_thrusters;
   double ds_nav_rate_hz = 10.0;                      ///< [Hz] rate of the DS's own navigation fixes, (0, 1000]
   /// [periods] a water track is used up to this many control periods after the step it
