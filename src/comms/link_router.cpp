@@ -5,8 +5,17 @@
 
 #include <cstring>
 #include <string>
+#include <tuple>
 
 namespace mobidock::comms {
+
+// A received frame is copied whole into RoutedFrame::bytes once a decoder accepts it: a
+// protocol frame is at most kMaxFrameBytes (decodeFrame refuses a longer one), and a
+// measurement frame is exactly one of these sizes, which must fit too.
+static_assert(kTelemetryFrameBytes <= std::tuple_size<decltype(RoutedFrame::bytes)>::value &&
+                  kUsblFixFrameBytes <= std::tuple_size<decltype(RoutedFrame::bytes)>::value &&
+                  kMaxFrameBytes <= std::tuple_size<decltype(RoutedFrame::bytes)>::value,
+              "every frame a decoder accepts fits RoutedFrame::bytes");
 
 using protocol::Party;
 
