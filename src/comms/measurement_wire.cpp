@@ -126,7 +126,9 @@ WireResult encodeWith(const Measurement& m, Party sender, Party recipient, std::
     const double norm = o.norm();
     if (!(norm > 1e-6) || !std::isfinite(norm)) return fail(WireStatus::kBadField, WireField::kFixOrientation);
     const double c[4] = {o.w() / norm, o.x() / norm, o.y() / norm, o.z() / norm};
-    for (int i = 0; i < 4; ++i) (void)quantize(c[i], kQuatScale, -32767.0, 32767.0, q[i]);
+    for (int i = 0; i < 4; ++i)  // a unit quaternion's components are in [-1, 1]: never refused
+      if (!quantize(c[i], kQuatScale, -32767.0, 32767.0, q[i]))
+        return fail(WireStatus::kBadField, WireField::kFixOrientation);
     for (int i = 0; i < 3; ++i)
       if (!quantize(m.velocity[i], kMmScale, -32768.0, 32767.0, v[i]))
         return fail(WireStatus::kBadField, WireField::kTauvSpeed);
