@@ -60,10 +60,11 @@ struct JoinTolerance {
 
 /// The most any join may be off after the wire [m], [rad]: the rounding bound below is capped
 /// here, so that a very long segment or a very tight arc cannot stretch its join's tolerance to
-/// metres (r = 1 mm and L = 10 m would give about 10 m). The bound reaches the cap only for a
-/// line longer than about 4.9 km (0.25 m) or an arc far tighter than any vehicle turns (0.01 rad:
-/// a 94 m circle of radius 15 m needs 0.5 mrad), and a join the cap refuses is refused, never
-/// waved through.
+/// metres (r = 1 mm and L = 10 m would give about 10 m). The doubled bound reaches the cap only
+/// after a line longer than about 2.46 km (the undoubled one, the worst rounding itself, beyond
+/// 4.96 km) or an arc far tighter than any vehicle turns (0.01 rad: a full circle of radius
+/// 15 m needs 0.69 mrad, one of about 0.7 m the cap), and a join the cap refuses is refused,
+/// never waved through.
 inline constexpr double kMaxWireJoinToleranceM = 0.25;
 inline constexpr double kMaxWireJoinToleranceRad = 0.01;
 
