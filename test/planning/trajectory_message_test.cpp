@@ -266,7 +266,9 @@ TEST(TrajectoryMessage, EachJoinHasItsOwnCappedWireTolerance) {
     EXPECT_EQ(firstWireJoinBeyondTolerance(g), 1u) << gap;
     const Status s = fromWireTrajectoryMessage(g, out);
     EXPECT_FALSE(s.isOk()) << gap;
-    EXPECT_NE(s.message().find("segment 1"), std::string::npos) << s.message();
+    // 1 m is beyond the cap too, so Path::validate names it first; the others, the join check.
+    EXPECT_NE(s.message().find(gap == 1.0 ? "segments[1]" : "segment 1 does not start"), std::string::npos)
+        << s.message();
     EXPECT_EQ(out.count, 0);
   }
   EXPECT_EQ(firstWireJoinBeyondTolerance(twoLinesThenATightArc(line_m - 1e-5)), 0u);
