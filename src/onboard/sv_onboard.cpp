@@ -30,8 +30,12 @@ struct SvOnboard::Geometry {
     double min_x, min_y, max_x, max_y;
     std::uint32_t vertices;
   };
-  std::vector<BPolygon> no_go;
-  std::vector<Box> boxes;  // one per polygon
+  /// A no-go polygon with its box, in one element so that neither can be read without the other.
+  struct Area {
+    BPolygon polygon;
+    Box box;
+  };
+  std::vector<Area> no_go;
 };
 
 namespace {
@@ -138,7 +142,6 @@ Status SvOnboard::configure(const SvOnboardParams& p) {
   if (Status s = machine_.configure(protocol::Party::kSv, pp); !s) return s;
   params_.protocol = pp;
   geometry_->no_go.clear();
-  geometry_->boxes.clear();
   for (const planning::NoGoPolygon& poly : p.no_go) {
     BPolygon b;
     std::size_t n = poly.vertices_in_local.size();
@@ -155,8 +158,7 @@ Status SvOnboard::configure(const SvOnboardParams& p) {
       box.max_y = std::max(box.max_y, y);
     }
     bg::correct(b);
-    geometry_->no_go.push_back(std::move(b));
-    geometry_->boxes.push_back(box);
+    geometry_->no_go.push_back(Geometry::Area{std::move(b), box});
   }
   job_active_ = false;
   has_nav_ = false;
@@ -203,11 +205,13 @@ bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& t
   // the tether and the site shrink by the margin, and a no-go polygon must be farther than it.
   Reason why = Reason::kNone;
   ++units;
+  // Every test is written so that a NaN (a non-finite point, centre or margin) fails it: a
+  // comparison with NaN is false, so each asks "is it certainly inside?", never "is it outside?".
   for (std::size_t k = 0; k < tether.count && k < tether.xy.size(); ++k)
-    if (std::hypot(x - tether.xy[k][0], y - tether.xy[k][1]) > params_.tether_length_m - margin_m)
+    if (!(std::hypot(x - tether.xy[k][0], y - tether.xy[k][1]) <= params_.tether_length_m - margin_m))
       why = Reason::kTether;
   if (why == Reason::kNone &&
-      std::hypot(x - params_.site_x_m, y - params_.site_y_m) > params_.site_radius_m - margin_m) {
+      !(std::hypot(x - params_.site_x_m, y - params_.site_y_m) <= params_.site_radius_m - margin_m)) {
     why = Reason::kMissionSite;
   } else if (why == Reason::kNone && geometry_) {
     const BPoint p(x, y);
@@ -217,15 +221,15 @@ bool SvOnboard::pointFails(double x, double y, double margin_m, const Centres& t
     // every case rounding could decide to the exact test, so the verdict is the exact one.
     constexpr double kSlack_m = 1e-6;
     const double reach = margin_m + kSlack_m;
-    for (std::size_t i = 0; i < geometry_->no_go.size(); ++i) {
-      const Geometry::Box& b = geometry_->boxes[i];
+    for (const Geometry::Area& area : geometry_->no_go) {
+      const Geometry::Box& b = area.box;
       ++units;
       const double dx = std::max(std::max(b.min_x - x, x - b.max_x), 0.0);
       const double dy = std::max(std::max(b.min_y - y, y - b.max_y), 0.0);
-      if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;
+      if (dx > reach || dy > reach || dx * dx + dy * dy > reach * reach) continue;  // NaN: not skipped
       units += b.vertices;
-      const BPolygon& poly = geometry_->no_go[i];
-      if (bg::covered_by(p, poly) || (margin_m > 0.0 && bg::distance(p, poly) <= margin_m)) {
+      const BPolygon& poly = area.polygon;
+      if (bg::covered_by(p, poly) || (!(margin_m <= 0.0) && !(bg::distance(p, poly) > margin_m))) {
         why = Reason::kBorder;
         break;
       }
@@ -308,11 +312,27 @@ bool SvOnboard::advanceCheck(SvCheckJob& job, std::uint64_t budget) const noexce
   const int count = std::min(job.path.count, static_cast<int>(job.path.segments.size()));
   while (job.segment < count) {
     const planning::PathSegment& s = job.path.segments[static_cast<std::size_t>(job.segment)];
+    // beginCheck() leaves only lengths that are finite and > 0, but the job is public: a path
+    // put into it by hand is refused here, before a NaN count could reach the cast below.
+    if (!finite(s.length_m) || !(s.length_m > 0.0)) {
+      c.passed = false;
+      c.reason = Reason::kTrajectoryInfeasible;
+      break;
+    }
     const double want = std::ceil(s.length_m / params_.check_step_m);
-    const int n = want < 1.0 ? 1 : (want > kMaxSamplesPerSegment ? kMaxSamplesPerSegment : static_cast<int>(want));
+    const int n = !(want <= kMaxSamplesPerSegment) ? kMaxSamplesPerSegment : (want < 1.0 ? 1 : static_cast<int>(want));
     const double h = s.length_m / n;
     c.spacing_m = std::max(c.spacing_m, h);
     const planning::Vec2 p = s.pointAt(s.length_m * job.sample / n);
+    // A sample that is not a point (an arc so tight that s / r overflows, e.g. r = 1e-310 m)
+    // says nothing about where the path goes: refused, never approved.
+    if (!finite(p.x()) || !finite(p.y())) {
+      c.passed = false;
+      c.reason = Reason::kTrajectoryInfeasible;
+      c.worst_x_m = s.start_in_local.x();
+      c.worst_y_m = s.start_in_local.y();
+      break;
+    }
     if (pointFails(p.x(), p.y(), 0.5 * h, job.tether, c, spent)) break;
     if (++job.sample > n) {
       ++job.segment;
