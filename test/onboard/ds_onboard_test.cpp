@@ -365,13 +365,7 @@ TEST(DsOnboard, CancelBacksAwayUpAndAsternToTheClearance) {
   const DsOnboardParams p = dsParams(DsOdometry::kTruth, true);
   ASSERT_TRUE(w.setUp(p));
   ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kStart, 0.0));
-  for (int k = 0; k < 3000 && w.ds->machine().state() != protocol::State::kApproach; ++k) {
-    if (w.ds->planPending()) {
-      ASSERT_TRUE(w.ds->plan(w.t));
-    }
-    w.step();
-  }
-  ASSERT_EQ(w.ds->machine().state(), protocol::State::kApproach);
+  ASSERT_TRUE(w.stepUntil(protocol::State::kApproach, 3000, true));
   for (int k = 0; k < 100; ++k) w.step();  // 10 s of approach
   ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kCancel, w.t, protocol::Reason::kOperator));
   bool backed = false;
@@ -406,13 +400,7 @@ TEST(DsOnboard, DockedTheDsIdlesItsThrustersUntilTheRelease) {
   test::ProtocolWorld w;
   ASSERT_TRUE(w.setUp(dsParams(DsOdometry::kTruth, true)));
   ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kStart, 0.0));
-  for (int k = 0; k < 3000 && w.ds->machine().state() != protocol::State::kApproach; ++k) {
-    if (w.ds->planPending()) {
-      ASSERT_TRUE(w.ds->plan(w.t));
-    }
-    w.step();
-  }
-  ASSERT_EQ(w.ds->machine().state(), protocol::State::kApproach);
+  ASSERT_TRUE(w.stepUntil(protocol::State::kApproach, 3000, true));
   for (int k = 0; k < 20; ++k) w.step();
   ASSERT_GT(w.ds->outputs().thrust_n.cwiseAbs().maxCoeff(), 0.0) << "approaching, the DS steers";
   ASSERT_TRUE(w.ds->protocolCommand(protocol::LocalCommand::kLatched, w.t));
@@ -437,13 +425,7 @@ TEST(DsOnboard, PausedWhileDockedTheDsStaysLatched) {
   test::ProtocolWorld w;
   ASSERT_TRUE(w.setUp(dsParams(DsOdometry::kTruth, true)));
   ASSERT_TRUE(w.tauv_machine.command(protocol::LocalCommand::kStart, 0.0));
-  for (int k = 0; k < 3000 && w.ds->machine().state() != protocol::State::kApproach; ++k) {
-    if (w.ds->planPending()) {
-      ASSERT_TRUE(w.ds->plan(w.t));
-    }
-    w.step();
-  }
-  ASSERT_EQ(w.ds->machine().state(), protocol::State::kApproach);
+  ASSERT_TRUE(w.stepUntil(protocol::State::kApproach, 3000, true));
   for (int k = 0; k < 20; ++k) w.step();
   ASSERT_TRUE(w.ds->protocolCommand(protocol::LocalCommand::kLatched, w.t));
   ASSERT_EQ(w.step().activity, DsActivity::kLatched);
